@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.22)
+project(shc VERSION 0.1.0 LANGUAGES C CXX)
+
+# ---- options -------------------------------------------------------------------------------
+option(SHC_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SHC_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(SHC_WARNINGS_AS_ERRORS "Treat warnings in project code as errors" ON)
+set(SHC_SANITIZE "" CACHE STRING "Sanitizers for project code, e.g. address,undefined (empty: none)")
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# ---- dependencies: Debian packages only, nothing downloaded ----------------------------------
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+find_package(Ceres 2.1 REQUIRED)
+find_package(NLopt REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(Boost 1.74 REQUIRED)            # header-only parts: Random (Sobol), Math (intervals)
+find_package(Threads REQUIRED)
+find_package(LAPACK REQUIRED)
+include(cmake/ShcDependencies.cmake)         # CSDP, SLICOT, Random123 (no CMake configs shipped)
+
+# ---- project-wide settings -----------------------------------------------------------------
+include(cmake/ShcTargets.cmake)
+
+execute_process(COMMAND git rev-parse --short=12 HEAD
+                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE SHC_GIT_SHA OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT SHC_GIT_SHA)
+  set(SHC_GIT_SHA "unknown")
+endif()
+
+add_subdirectory(engine)
+add_subdirectory(analysis)
+
+if(SHC_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(SHC_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

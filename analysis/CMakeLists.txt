@@ -1,0 +1,3 @@
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/stats/CMakeLists.txt)
+  add_subdirectory(stats)
+endif()

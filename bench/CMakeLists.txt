@@ -1,0 +1,8 @@
+foreach(src IN ITEMS model_bench.cc)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(shc_${name} ${src})
+    target_link_libraries(shc_${name} PRIVATE shc::model benchmark::benchmark)
+    shc_target_defaults(shc_${name})
+  endif()
+endforeach()

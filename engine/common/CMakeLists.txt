@@ -1,0 +1,3 @@
+shc_add_library(common
+  SOURCES result.cc random.cc
+  DEPS Eigen3::Eigen shc::random123)
