@@ -1,0 +1,3 @@
+shc_add_library(stats
+  SOURCES intervals.cc quantiles.cc paired.cc curves.cc
+  DEPS shc::common Boost::boost)
