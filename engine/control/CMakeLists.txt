@@ -1,0 +1,4 @@
+shc_add_library(control
+  SOURCES dare.cc
+  DEPS shc::common Eigen3::Eigen
+  PRIVATE_DEPS shc::csdp shc::slicot)
