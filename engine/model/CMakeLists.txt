@@ -1,5 +1,5 @@
 shc_add_library(model
-  SOURCES parameters.cc state.cc mixing.cc airframe.cc actuators.cc plant.cc sensors.cc trim.cc
+  SOURCES parameters.cc canonical.cc state.cc mixing.cc airframe.cc actuators.cc plant.cc sensors.cc trim.cc
           linearize.cc
   DEPS shc::common Eigen3::Eigen
   PRIVATE_DEPS Ceres::ceres)

@@ -1,0 +1,67 @@
+#pragma once
+/// @file
+/// Shared pieces of the `shc` subcommands: the exit-code contract of DESIGN §1 and helpers.
+///   0 success · 1 internal failure · 2 bad input (names file, field, rule) · 3 a --require'd gate failed
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "engine/common/result.h"
+#include "engine/io/model_file.h"
+
+namespace shc::cli {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitInternal = 1;
+inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitGateFailed = 3;
+
+/// Thrown by a subcommand for invalid user input; main prints every diagnostic and exits 2.
+class InputError : public std::runtime_error {
+ public:
+  explicit InputError(std::vector<Diagnostic> diagnostics)
+      : std::runtime_error(FormatDiagnostics(diagnostics)), diagnostics_(std::move(diagnostics)) {}
+  InputError(const std::string& key, const std::string& rule)
+      : InputError(std::vector<Diagnostic>{Diagnostic{"", 0, 0, key, rule}}) {}
+  const std::vector<Diagnostic>& diagnostics() const { return diagnostics_; }
+
+ private:
+  std::vector<Diagnostic> diagnostics_;
+};
+
+/// Thrown when a statistical gate fails; main exits 3.
+class GateFailure : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Default model file: campaigns/models/xcell60.toml under the working directory if present,
+/// else under the source tree this binary was built from.
+std::string DefaultModelPath();
+
+/// Loads a model file or throws InputError with all its diagnostics.
+io::ModelFile LoadModelOrThrow(const std::string& path);
+
+/// Writes a file atomically or throws InputError naming the path.
+void WriteOutput(const std::string& path, const std::string& content);
+
+/// Eigen matrix → JSON array of rows.
+template <class M>
+nlohmann::json MatrixToJson(const M& m) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int i = 0; i < m.rows(); ++i) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+/// Subcommand registration, one per file.
+void RegisterModelCommands(CLI::App& app);
+
+}  // namespace shc::cli
