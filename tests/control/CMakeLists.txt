@@ -1,1 +1,2 @@
 shc_add_test(control_dare_test SOURCES dare_test.cc DEPS shc::control LABELS unit)
+shc_add_test(control_lmi_test SOURCES lmi_test.cc DEPS shc::control LABELS unit)
