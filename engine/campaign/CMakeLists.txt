@@ -1,0 +1,5 @@
+shc_add_library(campaign
+  SOURCES
+    dispersion.cc
+    design.cc
+  DEPS shc::common Boost::boost)
