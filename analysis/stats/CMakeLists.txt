@@ -1,3 +1,3 @@
 shc_add_library(stats
-  SOURCES intervals.cc quantiles.cc paired.cc curves.cc
+  SOURCES intervals.cc quantiles.cc paired.cc curves.cc rate.cc
   DEPS shc::common Boost::boost)
