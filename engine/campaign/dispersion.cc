@@ -62,6 +62,9 @@ double TotalWeight(const Choice& choice) {
 }
 
 double WeightOf(const Choice& choice, std::size_t i) {
+  SHC_CHECK(choice.weights.empty() || choice.weights.size() == choice.values.size())
+      << "choice has " << choice.weights.size() << " weights for " << choice.values.size()
+      << " values (validate first)";
   return choice.weights.empty() ? 1.0 : choice.weights[i];
 }
 

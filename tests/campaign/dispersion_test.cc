@@ -153,6 +153,7 @@ TEST(Dispersion, ValidationNamesEveryBrokenField) {
   EXPECT_TRUE(HasKey(Validate(Choice{{1.0, 2.0}, {1.0, -1.0}}, "a"), "a.weights"));
   EXPECT_TRUE(HasKey(Validate(Choice{{1.0, 2.0}, {0.0, 0.0}}, "a"), "a.weights"));
   EXPECT_TRUE(HasKey(Validate(Choice{{1.0, 2.0}, {1.0}}, "a"), "a.weights"));
+  EXPECT_THROW(Choice({{1.0, 2.0}, {1.0}}).SampleIndex(0.5), std::logic_error);  // unvalidated
   EXPECT_TRUE(HasKey(Validate(Choice{{1.0, std::string("x")}, {}}, "a"), "a.values"));
   EXPECT_TRUE(Validate(Choice{{std::string("stuck")}, {}}, "kind").empty());
   EXPECT_TRUE(Validate(Uniform{0.2, 1.0}, "fault.lambda").empty());
