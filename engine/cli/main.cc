@@ -15,11 +15,13 @@ int main(int argc, char** argv) {
                "unmanned helicopters"};
   app.set_version_flag("--version", std::string("shc ") + shc::kEngineVersion + " (git " +
                                         shc::kGitRevision + ")");
-  app.require_subcommand(1);
   RegisterModelCommands(app);
 
   try {
     app.parse(argc, argv);
+    if (app.get_subcommands().empty()) {
+      throw InputError("shc", "a subcommand is required (see shc --help)");
+    }
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);  // prints help, version or the parse error
     return code == 0 ? kExitOk : kExitBadInput;

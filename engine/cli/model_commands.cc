@@ -263,7 +263,11 @@ void RunStep(const StepOptions& o) {
 
 void RegisterModelCommands(CLI::App& app) {
   CLI::App* model = app.add_subcommand("model", "Helicopter model: trim, linearisation, open-loop steps");
-  model->require_subcommand(1);
+  model->callback([model] {
+    if (model->get_subcommands().empty()) {
+      throw InputError("shc model", "a subcommand is required: trim, linearize or step");
+    }
+  });
 
   auto trim_opts = std::make_shared<ModelOptions>();
   CLI::App* trim = model->add_subcommand("trim", "Trim for hover or level forward flight");

@@ -19,14 +19,31 @@ double Solidity(double chord, double radius) { return 2.0 * chord / (kPi * radiu
 
 double Clip(double x, double limit) { return std::clamp(x, -limit, limit); }
 
-// Linear interpolation in a monotone grid, clamped at both ends.
+// Shape-preserving C¹ interpolation (Fritsch–Carlson PCHIP) of a digitized derivative curve
+// against edgewise airspeed, clamped at both ends. The curves are even in the airspeed (flight
+// direction does not matter), so the slope at 0 is 0: a piecewise-linear table would put a kink at
+// hover that no linearisation can represent (docs/model.md, tail rotor).
 double Interpolate(const TailTable& grid, const TailTable& values, double x) {
-  if (x <= grid.front()) return values.front();
-  if (x >= grid.back()) return values.back();
+  constexpr int n = kTailTableSize;
+  if (x <= grid[0]) return values[0];
+  if (x >= grid[n - 1]) return values[n - 1];
   int i = 0;
-  while (i + 2 < kTailTableSize && x > grid[i + 1]) ++i;
-  const double t = (x - grid[i]) / (grid[i + 1] - grid[i]);
-  return values[i] + t * (values[i + 1] - values[i]);
+  while (i + 2 < n && x > grid[i + 1]) ++i;
+  auto secant = [&](int k) { return (values[k + 1] - values[k]) / (grid[k + 1] - grid[k]); };
+  auto slope = [&](int k) {
+    if (k == 0) return 0.0;  // even symmetry about zero airspeed
+    if (k == n - 1) return secant(n - 2);
+    const double s0 = secant(k - 1), s1 = secant(k);
+    if (s0 * s1 <= 0.0) return 0.0;
+    const double h0 = grid[k] - grid[k - 1], h1 = grid[k + 1] - grid[k];
+    const double w0 = 2 * h1 + h0, w1 = h1 + 2 * h0;
+    return (w0 + w1) / (w0 / s0 + w1 / s1);
+  };
+  const double h = grid[i + 1] - grid[i];
+  const double t = (x - grid[i]) / h;
+  const double t2 = t * t, t3 = t2 * t;
+  return (2 * t3 - 3 * t2 + 1) * values[i] + (t3 - 2 * t2 + t) * h * slope(i) +
+         (-2 * t3 + 3 * t2) * values[i + 1] + (t3 - t2) * h * slope(i + 1);
 }
 
 }  // namespace

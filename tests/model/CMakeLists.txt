@@ -1,0 +1,8 @@
+shc_add_test(model_trim_test SOURCES trim_test.cc DEPS shc::model shc_test_support)
+shc_add_test(model_linearize_test SOURCES linearize_test.cc DEPS shc::model shc_test_support LABELS property)
+shc_add_test(model_mixing_test SOURCES mixing_test.cc DEPS shc::model shc_test_support)
+shc_add_test(model_actuators_test SOURCES actuators_test.cc DEPS shc::model shc_test_support)
+shc_add_test(model_dynamics_test SOURCES dynamics_test.cc DEPS shc::model shc_test_support LABELS property)
+shc_add_test(model_no_allocation_test SOURCES no_allocation_test.cc DEPS shc::model shc_test_support)
+shc_add_test(model_sensors_test SOURCES sensors_test.cc DEPS shc::model shc_test_support)
+shc_add_test(model_file_test SOURCES model_file_test.cc DEPS shc::io shc::model shc_test_support)

@@ -1,0 +1,52 @@
+// No heap allocation per simulation step after initialisation.
+
+#include <gtest/gtest.h>
+
+#include "engine/common/random.h"
+#include "engine/model/plant.h"
+#include "engine/model/sensors.h"
+#include "engine/model/trim.h"
+#include "tests/support/allocation_counter.h"
+
+namespace shc::model {
+namespace {
+
+TEST(NoAllocationTest, PlantAndSensorStepsDoNotAllocate) {
+  HeliParameters p;
+  p.actuators.servo_dynamics = true;  // exercise every code path of the servos too
+  const TrimResult trim = Trim(p, 0.0);
+  ASSERT_TRUE(trim.converged);
+  Plant plant(p, trim.state, trim.servos);
+  ActuatorFault fault;
+  fault.actuator = 0;
+  fault.kind = FaultKind::kAbrupt;
+  fault.effectiveness = 0.6;
+  fault.onset_s = 0.5;
+  plant.SetFault(fault);
+  SensorModel sensors(p.sensors, RandomStream(1, 2, StreamId("sensors")));
+  plant.Step(trim.servos);  // first step outside the counted region
+  Measurement sum = Measurement::Zero();
+  {
+    test::AllocationCounter counter;
+    for (int k = 0; k < 200; ++k) {
+      ServoVector command = trim.servos;
+      command(k % 4) += 0.01;
+      plant.Step(command);
+      sum += sensors.Measure(plant.state());
+    }
+    EXPECT_EQ(counter.count(), 0);
+  }
+  EXPECT_TRUE(sum.allFinite());
+  EXPECT_TRUE(plant.finite());
+}
+
+TEST(NoAllocationTest, CounterSeesAnAllocation) {
+  // The counter itself works: a vector allocation is counted.
+  test::AllocationCounter counter;
+  auto* v = new std::vector<double>(100);
+  EXPECT_GE(counter.count(), 1);
+  delete v;
+}
+
+}  // namespace
+}  // namespace shc::model
