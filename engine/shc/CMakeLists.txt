@@ -1,0 +1,3 @@
+shc_add_library(shc
+  SOURCES flight_record.cc
+  DEPS shc::common)
