@@ -279,6 +279,7 @@ SdpResult Solve(const VectorizedLmi& problem, const BlockEvaluator& evaluate,
   result.objective = objective(result.y);
   result.reduced_accuracy = out.code == 3;
   const std::string failure = Verify(problem, evaluate, options, &result);
+  result.verified = failure.empty();
   switch (out.code) {
     case 0:
     case 3:

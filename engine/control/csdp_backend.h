@@ -71,6 +71,9 @@ struct SdpResult {
   std::vector<std::string> block_names;
   int solver_code = -1;              ///< CSDP's return code (-1: CSDP not called).
   bool reduced_accuracy = false;     ///< CSDP code 3.
+  /// y passed our own Cholesky check. Can be true with kNumericalFailure: CSDP stalled
+  /// (codes 4-7) at an iterate that satisfies every LMI but may not be optimal.
+  bool verified = false;
   double primal_objective = 0.0;     ///< CSDP's pobj / dobj (gap diagnostics).
   double dual_objective = 0.0;
   std::string message;
