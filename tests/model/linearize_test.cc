@@ -96,6 +96,13 @@ TEST_F(HoverLinearization, HeaveDampingMatchesMomentumTheory) {
   EXPECT_NEAR(full_.A(5, 5), -0.80, 0.80 * kHeaveTolerance);
 }
 
+TEST_F(HoverLinearization, CollectiveHeaveGainMatchesTheNote) {
+  // §5.1: with ηw = 0.9 and the fuselage download, Zcol = −131.8 m/s² per rad of collective.
+  // A swash servo moves the collective by k_s/3 per unit, so B(w, s_L) = Zcol · k_s/3.
+  const double zcol = full_.B(5, 0) * 3.0 / params_.actuators.swash_servo_gain_rad;
+  EXPECT_NEAR(zcol, -131.8, 131.8 * kPoleTolerance);
+}
+
 TEST_F(HoverLinearization, EveryHoverModeButHeadingAndPositionIsStable) {
   int zero_poles = 0;
   for (const Complex& e : Eigenvalues(full_.A)) {
