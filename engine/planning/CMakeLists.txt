@@ -1,0 +1,3 @@
+shc_add_library(planning
+  SOURCES ellipsoid.cc path.cc isbp.cc evaluator.cc
+  DEPS shc::control shc::model shc::common NLopt::nlopt)
