@@ -1,0 +1,146 @@
+#include "engine/control/controller_library.h"
+
+#include <atomic>
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+namespace shc::control {
+namespace {
+
+// A store that keeps the serialised text (what the SQLite `synthesis` table would hold).
+class MemoryStore : public ControllerStore {
+ public:
+  std::optional<std::string> Load(const std::string& key) override {
+    std::lock_guard lock(mutex_);
+    ++loads_;
+    const auto it = rows_.find(key);
+    if (it == rows_.end()) return std::nullopt;
+    return it->second;
+  }
+  void Save(const LibraryEntry& entry, const std::string& serialized) override {
+    std::lock_guard lock(mutex_);
+    rows_[entry.key] = serialized;
+  }
+  std::size_t size() const { return rows_.size(); }
+  int loads() const { return loads_; }
+
+ private:
+  std::mutex mutex_;
+  std::map<std::string, std::string> rows_;
+  int loads_ = 0;
+};
+
+class ControllerLibraryTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    basis_ = new HelicopterDesignBasis(MakeHoverDesignBasis(model::HeliParameters{}));
+  }
+  static void TearDownTestSuite() { delete basis_; }
+  static HelicopterDesignBasis* basis_;
+};
+HelicopterDesignBasis* ControllerLibraryTest::basis_ = nullptr;
+
+DesignRequest LeftFault(double lambda) {
+  DesignRequest r;
+  r.actuator = 0;
+  r.effectiveness = lambda;
+  return r;
+}
+
+TEST_F(ControllerLibraryTest, BucketsRoundDownAndTheKeyNamesEverything) {
+  const ControllerLibrary library(*basis_);
+  const DesignRequest b = library.Bucket(DesignRequest{0, 0.6, 0.03, 1.37});
+  EXPECT_EQ(b.actuator, 0);
+  EXPECT_DOUBLE_EQ(b.effectiveness, 0.6);  // a grid point stays in its own bucket
+  EXPECT_DOUBLE_EQ(b.bias, 0.0);
+  EXPECT_DOUBLE_EQ(b.clearance_m, 1.25);
+  EXPECT_DOUBLE_EQ(library.Bucket(LeftFault(0.649)).effectiveness, 0.6);
+  EXPECT_DOUBLE_EQ(library.Bucket(DesignRequest{0, 0.6, -0.01, 1.0}).bias, -0.05);
+  // Healthy: actuator, λ and bias collapse to one bucket.
+  const DesignRequest h = library.Bucket(DesignRequest{2, 1.0, 0.4, INFINITY});
+  EXPECT_EQ(h.actuator, -1);
+  EXPECT_EQ(library.Key(h), library.Key(library.Bucket(DesignRequest{})));
+  const std::string key = library.Key(b);
+  EXPECT_NE(key.find(basis_->model_hash), std::string::npos);
+  EXPECT_NE(key.find(library.setup_hash()), std::string::npos);
+  EXPECT_NE(key.find("actuator=left"), std::string::npos);
+  EXPECT_NE(key.find("lambda=0.6000"), std::string::npos);
+  EXPECT_NE(key.find("clearance=1.2500"), std::string::npos);
+  // Different weights give a different setup hash (a cached design would not apply).
+  LibraryOptions other;
+  other.weights.Qu *= 2.0;
+  EXPECT_NE(ControllerLibrary(*basis_, other).setup_hash(), library.setup_hash());
+}
+
+TEST_F(ControllerLibraryTest, SameBucketIsSolvedOnceAndInactiveObstaclesReuseTheFreeDesign) {
+  MemoryStore store;
+  ControllerLibrary library(*basis_, LibraryOptions{}, &store);
+  const auto first = library.Get(LeftFault(0.62));
+  ASSERT_TRUE(first->ok()) << first->result.message;
+  EXPECT_EQ(library.num_solves(), 1);
+  const auto second = library.Get(LeftFault(0.64));  // same bucket [0.60, 0.65)
+  EXPECT_EQ(second.get(), first.get());
+  EXPECT_EQ(library.num_solves(), 1);
+  // A far obstacle (clearance 10 m >> the ≈ 2 m extent of S) does not bind: no new solve.
+  DesignRequest far = LeftFault(0.62);
+  far.clearance_m = 10.0;
+  const auto with_far = library.Get(far);
+  EXPECT_EQ(with_far.get(), first.get());
+  EXPECT_FALSE(with_far->obstacle_active);
+  EXPECT_EQ(library.num_solves(), 1);
+  EXPECT_EQ(store.size(), 1u);
+  // Concurrent requests for one new bucket solve once.
+  std::atomic<const LibraryEntry*> seen[2] = {nullptr, nullptr};
+  std::thread a([&] { seen[0] = library.Get(LeftFault(0.8)).get(); });
+  std::thread b([&] { seen[1] = library.Get(LeftFault(0.81)).get(); });
+  a.join();
+  b.join();
+  EXPECT_EQ(seen[0].load(), seen[1].load());
+  EXPECT_EQ(library.num_solves(), 2);
+}
+
+TEST_F(ControllerLibraryTest, StoredDesignsRoundTripAndAreNotSolvedAgain) {
+  MemoryStore store;
+  std::shared_ptr<const LibraryEntry> solved;
+  {
+    ControllerLibrary library(*basis_, LibraryOptions{}, &store);
+    solved = library.Get(DesignRequest{});
+    ASSERT_TRUE(solved->ok());
+  }
+  // Serialisation round trip is exact (doubles are printed to round-trip).
+  const std::optional<LibraryEntry> parsed = ParseEntry(SerializeEntry(*solved));
+  ASSERT_TRUE(parsed.has_value());
+  EXPECT_EQ(parsed->key, solved->key);
+  EXPECT_EQ(parsed->result.K, solved->result.K);
+  EXPECT_EQ(parsed->result.P, solved->result.P);
+  EXPECT_EQ(parsed->result.Qr, solved->result.Qr);
+  EXPECT_EQ(parsed->result.eta, solved->result.eta);
+  EXPECT_EQ(parsed->result.certificate.block_margins, solved->result.certificate.block_margins);
+  EXPECT_FALSE(ParseEntry("{not json").has_value());
+  EXPECT_FALSE(ParseEntry("{\"version\": 1}").has_value());
+  // A fresh library with the same store loads instead of solving.
+  ControllerLibrary warm(*basis_, LibraryOptions{}, &store);
+  const auto loaded = warm.Get(DesignRequest{});
+  EXPECT_TRUE(loaded->ok());
+  EXPECT_TRUE(loaded->loaded_from_store);
+  EXPECT_EQ(warm.num_solves(), 0);
+  EXPECT_EQ(warm.num_loads(), 1);
+  EXPECT_EQ(loaded->result.K, solved->result.K);
+  EXPECT_EQ(loaded->system.A, solved->system.A);
+}
+
+TEST_F(ControllerLibraryTest, UnholdableFaultIsCachedAsInfeasible) {
+  ControllerLibrary library(*basis_);
+  const auto entry = library.Get(LeftFault(0.2));  // v_eq = 0.364 / 0.2 > 1
+  EXPECT_FALSE(entry->ok());
+  EXPECT_EQ(entry->result.outcome, AntiWindupOutcome::kInfeasibleSynthesis);
+  EXPECT_EQ(library.num_solves(), 0);
+  EXPECT_EQ(library.Get(LeftFault(0.21)).get(), entry.get());
+}
+
+}  // namespace
+}  // namespace shc::control
