@@ -1,0 +1,146 @@
+#pragma once
+/// @file
+/// One SHC flight (DESIGN §3): nonlinear plant, actuator fault, sensors, FDD (EKF + WSSR +
+/// isolation bank + LNN identification), reconfigurable tracking controller on the extended
+/// system x = [xh; e] (14 design states + 4 integrators on y = [px py pz ψ]), a reference
+/// sequence along the scene's path, and the outcome of DESIGN §3, at Ts = 0.02 s.
+///
+/// Per period k (t = k Ts):
+///   y_k = sensors(plant);  FDD step with the command v_{k−1};  arm logic (below);
+///   xh = x̂k|k − x*;  v_k = u* + K [xh; e];  e ← e + Ts (ref − C xh) − Ts Ec φ(v_k);
+///   plant.Step(v_k)  (the plant applies the fault, clips and slews).
+/// Arms (common random numbers: the same seed gives the same noise in every arm):
+///   no_ftc        the fault-free controller keeps flying;
+///   reconfig_only after isolation and identification (λ̂ valid) the controller is redesigned for
+///                 B0 = B Λ̂ (λ̂ rounded down to the library grid);
+///   shc           reconfig_only plus the evaluator (safety region, reference reachability) and
+///                 re-planning of the remaining reference sequence with the post-fault design;
+///   oracle_fdd    the true fault is known at onset: redesign for the true Λ at t_fault.
+///
+/// A flight is a pure function of (context, spec, arm): no clock, no global state, no I/O.
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/common/eigen_types.h"
+#include "engine/fdd/diagnoser.h"
+#include "engine/fdd/lnn.h"
+#include "engine/fdd/simplified_model.h"
+#include "engine/model/actuators.h"
+#include "engine/model/linearize.h"
+#include "engine/model/parameters.h"
+#include "engine/model/trim.h"
+#include "engine/shc/flight_record.h"
+
+namespace shc {
+
+enum class Arm : int { kShc = 0, kReconfigOnly, kNoFtc, kOracleFdd };
+inline constexpr int kNumArms = 4;
+const char* ArmName(Arm arm);
+bool ArmFromName(const std::string& name, Arm* arm);
+
+/// A sphere obstacle in NED [m].
+struct SphereObstacle {
+  Vector3d center = Vector3d::Zero();
+  double radius_m = 1.0;
+};
+
+/// The pre-known work space (seed §5): a feasible path of nodes (NED, relative to the trimmed
+/// start) and sphere obstacles.
+struct Scene {
+  std::vector<Vector3d> path{Vector3d::Zero()};  ///< path[0] = start; the last node is the goal
+  std::vector<SphereObstacle> obstacles;
+  double goal_tolerance_m = 0.5;        ///< reached_goal: within this of the goal at the end
+  double reference_spacing_m = 1.0;     ///< spacing of references along the path (no planner)
+};
+
+/// Controller weights of seed Eq. E131 (18 = 14 + 4 extended states; 5 inputs).
+struct ControllerWeights {
+  Vector<18> state = (Vector<18>() << 0, 0, 0, 0.01, 0.01, 0.01, 3, 1, 0.02, 0, 0, 0, 0.1, 0.1,
+                      0.001, 0.001, 0.003, 0.01).finished();
+  Vector<5> input = (Vector<5>() << 1, 1, 1, 0.5, 0.1).finished();
+};
+
+/// A tracking controller for one actuator-health condition.
+struct ControllerDesign {
+  bool ok = false;                  ///< false: synthesis infeasible (outcome data)
+  std::string message;
+  Matrix<5, 18> K = Matrix<5, 18>::Zero();   ///< v − u* = K [xh; e]
+  Matrix<4, 5> Ec = Matrix<4, 5>::Zero();    ///< saturation compensator (0 for plain LQR)
+  Matrix<18, 18> P = Matrix<18, 18>::Zero(); ///< safety region S = {xᵀPx ≤ 1}; 0 if not designed
+  Matrix<4, 4> Qr = Matrix<4, 4>::Zero();    ///< reachable set Sr = {refᵀQr ref ≤ 1}; 0 if none
+  bool has_sets = false;            ///< P and Qr are certified invariant/reachable sets
+  double synthesis_ms = 0.0;
+};
+
+/// Designs a controller for the effectiveness vector Λ (5 entries, 1 = healthy). The flight calls
+/// it at start (Λ = 1) and at reconfiguration. Must be thread-safe if flights run in parallel.
+using ControllerProvider = std::function<ControllerDesign(const Vector<5>& effectiveness)>;
+
+/// Plain LQR (DARE) on the extended system with the given weights: the provider used until the
+/// LMI controller library is wired (and by the lqr tests).
+ControllerProvider MakeLqrProvider(const model::DesignModel& design, const ControllerWeights& weights);
+
+/// Built once per campaign and shared read-only by every flight.
+struct FlightContext {
+  model::HeliParameters params;
+  std::string model_hash;
+  model::TrimResult trim;
+  model::DesignModel design;
+  std::shared_ptr<const fdd::SimplifiedModel> fdd_model;
+  fdd::LnnWeights lnn;
+  ControllerProvider controllers;
+};
+
+/// Trims at hover, builds the design and FDD models; `controllers` defaults to MakeLqrProvider.
+/// Returns a context with trim.converged == false if the trim fails (the caller reports it).
+FlightContext MakeFlightContext(const model::HeliParameters& params, const fdd::LnnWeights& lnn,
+                                const ControllerWeights& weights = {});
+
+/// Everything that varies between flights.
+struct FlightSpec {
+  std::int64_t flight_index = 0;
+  std::uint64_t seed = 1;
+  double duration_s = 60.0;
+  model::ActuatorFault fault;           ///< inactive: fault-free
+  Scene scene;
+  double sensor_noise_scale = 1.0;      ///< multiplies every sensor σ
+  Vector3d initial_position_offset_m = Vector3d::Zero();
+  fdd::DiagnoserOptions fdd;
+  double identification_delay_s = 1.0;  ///< reconfigure this long after isolation (λ̂ window)
+  double lambda_grid = 0.05;            ///< λ̂ is rounded down to this grid for the design
+  // Envelope of lost_control.
+  double max_attitude_rad = 1.0;
+  double max_path_deviation_m = 15.0;
+  double saturation_window_s = 2.0;     ///< saturated in all of the last window: unrecovered
+  /// Trace decimation: record every n-th period (0 = no trace).
+  int trace_every = 0;
+};
+
+/// One traced sample.
+struct TraceRow {
+  double t = 0.0;
+  Vector3d position = Vector3d::Zero();
+  Vector3d reference = Vector3d::Zero();
+  Vector3d attitude = Vector3d::Zero();
+  Vector<5> command = Vector<5>::Zero();      ///< v
+  Vector<5> actuator = Vector<5>::Zero();     ///< faulted, clipped command
+  double wssr = 0.0;
+  std::array<double, 4> isolation_residual{};
+  int isolated = -1;
+  double lambda_hat = 1.0;
+};
+
+struct FlightResult {
+  FlightRecord record;
+  std::vector<TraceRow> trace;
+};
+
+/// Flies one flight in one arm. Never throws for numerical trouble (it is the outcome);
+/// SHC_CHECK failures (programmer errors) propagate.
+FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm);
+
+}  // namespace shc

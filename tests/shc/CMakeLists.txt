@@ -1,0 +1,1 @@
+shc_add_test(shc_flight_test SOURCES flight_test.cc DEPS shc::shc shc_test_support LABELS scenario)
