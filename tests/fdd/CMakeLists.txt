@@ -7,3 +7,6 @@ shc_add_test(fdd_detector_test SOURCES detector_test.cc DEPS shc::fdd LABELS uni
 shc_add_test(fdd_identification_test SOURCES identification_test.cc DEPS shc_fdd_test_support LABELS unit)
 shc_add_test(fdd_no_allocation_test SOURCES no_allocation_test.cc DEPS shc_fdd_test_support LABELS unit)
 shc_add_test(fdd_lnn_training_test SOURCES lnn_training_test.cc DEPS shc_fdd_test_support LABELS unit)
+shc_add_test(fdd_statistical_test SOURCES statistical_test.cc DEPS shc_fdd_test_support
+             LABELS statistical TIMEOUT 600)
+shc_add_test(fdd_scenario_test SOURCES scenario_test.cc DEPS shc_fdd_test_support LABELS scenario)
