@@ -63,5 +63,6 @@ nlohmann::json MatrixToJson(const M& m) {
 
 /// Subcommand registration, one per file.
 void RegisterModelCommands(CLI::App& app);
+void RegisterSynthCommands(CLI::App& app);  // synth
 
 }  // namespace shc::cli

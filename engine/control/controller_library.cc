@@ -21,8 +21,11 @@ constexpr double kGridSnap = 1e-9;
 constexpr double kInactiveTolerance = 1e-9;
 constexpr int kSerialVersion = 1;
 
+// Grid values are printed and compared; strip the round-off of n * grid (0.6000000000000001).
+constexpr double kGridDigits = 1e12;
+
 double FloorToGrid(double value, double grid) {
-  return std::floor(value / grid + kGridSnap) * grid;
+  return std::round(std::floor(value / grid + kGridSnap) * grid * kGridDigits) / kGridDigits;
 }
 
 std::string Format(const char* fmt, double v) {
