@@ -3,3 +3,4 @@ shc_add_test(analysis_quantiles_test SOURCES quantiles_test.cc DEPS shc::stats L
 shc_add_test(analysis_paired_test SOURCES paired_test.cc DEPS shc::stats LABELS unit)
 shc_add_test(analysis_curves_test SOURCES curves_test.cc DEPS shc::stats LABELS unit)
 shc_add_test(analysis_rate_test SOURCES rate_test.cc DEPS shc::stats LABELS unit)
+shc_add_test(analysis_report_test SOURCES report_test.cc DEPS shc::report SQLite::SQLite3 shc_test_support LABELS unit)

@@ -1,0 +1,227 @@
+#include "analysis/report/database.h"
+
+#include <sqlite3.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <memory>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+namespace shc::report {
+namespace {
+
+Diagnostic FileError(const std::string& path, const std::string& key, const std::string& rule) {
+  return Diagnostic{path, 0, 0, key, rule};
+}
+
+struct DbCloser {
+  void operator()(sqlite3* db) const { sqlite3_close(db); }
+};
+struct StatementFinalizer {
+  void operator()(sqlite3_stmt* s) const { sqlite3_finalize(s); }
+};
+using Db = std::unique_ptr<sqlite3, DbCloser>;
+using Statement = std::unique_ptr<sqlite3_stmt, StatementFinalizer>;
+
+// Runs `sql` and calls `row(stmt)` for every row; returns "" or SQLite's message.
+template <class RowFn>
+std::string Query(sqlite3* db, const char* sql, RowFn row) {
+  sqlite3_stmt* raw = nullptr;
+  if (sqlite3_prepare_v2(db, sql, -1, &raw, nullptr) != SQLITE_OK) {
+    return sqlite3_errmsg(db);
+  }
+  Statement statement(raw);
+  for (;;) {
+    const int rc = sqlite3_step(raw);
+    if (rc == SQLITE_DONE) return "";
+    if (rc != SQLITE_ROW) return sqlite3_errmsg(db);
+    row(raw);
+  }
+}
+
+std::optional<double> OptionalReal(sqlite3_stmt* s, int column) {
+  if (sqlite3_column_type(s, column) == SQLITE_NULL) return std::nullopt;
+  return sqlite3_column_double(s, column);
+}
+std::int64_t Int(sqlite3_stmt* s, int column) { return sqlite3_column_int64(s, column); }
+double Real(sqlite3_stmt* s, int column) { return sqlite3_column_double(s, column); }
+std::string Text(sqlite3_stmt* s, int column) {
+  const unsigned char* text = sqlite3_column_text(s, column);
+  return text == nullptr ? std::string() : std::string(reinterpret_cast<const char*>(text));
+}
+
+constexpr const char* kFlightSql =
+    "SELECT campaign_id, flight_index, arm, fault_actuator, t_fault_s, fault_lambda, fault_bias, "
+    "outcome, flight_time_s, detected, detection_delay_s, false_alarm, false_alarm_count, "
+    "wssr_max_pre_onset, wssr_max_post_onset, isolated_actuator, lambda_hat, bias_hat, "
+    "is_fault_free, correct_isolation, wrong_isolation, missed, pre_onset_s "
+    "FROM v_flight_fdd ORDER BY campaign_id, arm, flight_index";
+
+}  // namespace
+
+Result<DatabaseContents> ReadDatabase(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    return std::vector<Diagnostic>{FileError(path, "", "no such results database (not a regular file)")};
+  }
+  sqlite3* raw = nullptr;
+  const int open_rc = sqlite3_open_v2(path.c_str(), &raw, SQLITE_OPEN_READONLY, nullptr);
+  Db db(raw);
+  if (open_rc != SQLITE_OK) {
+    return std::vector<Diagnostic>{
+        FileError(path, "", std::string("cannot open read-only: ") + sqlite3_errmsg(raw))};
+  }
+  sqlite3_busy_timeout(raw, 10000);
+
+  std::int64_t application_id = 0;
+  std::string error = Query(raw, "PRAGMA application_id", [&](sqlite3_stmt* s) { application_id = Int(s, 0); });
+  if (!error.empty()) {
+    return std::vector<Diagnostic>{FileError(path, "", "not an SQLite database (" + error + ")")};
+  }
+  if (application_id != kResultsApplicationId) {
+    return std::vector<Diagnostic>{FileError(
+        path, "application_id",
+        "not an shc results database (PRAGMA application_id is " + std::to_string(application_id) +
+            ", expected " + std::to_string(kResultsApplicationId) + ")")};
+  }
+  DatabaseContents contents;
+  contents.path = path;
+  std::int64_t version = 0;
+  error = Query(raw, "PRAGMA user_version", [&](sqlite3_stmt* s) { version = Int(s, 0); });
+  if (!error.empty()) return std::vector<Diagnostic>{FileError(path, "user_version", error)};
+  if (version != kSupportedSchemaVersion) {
+    const std::string why = version > kSupportedSchemaVersion
+                                ? "newer than this shc reads (written by a later shc?)"
+                                : "unknown to this shc";
+    return std::vector<Diagnostic>{FileError(
+        path, "user_version",
+        "schema version " + std::to_string(version) + " is " + why + "; this shc reads version " +
+            std::to_string(kSupportedSchemaVersion) + " only")};
+  }
+  contents.schema_version = static_cast<int>(version);
+
+  std::vector<Diagnostic> errors;
+  auto check = [&](const std::string& what, const std::string& message) {
+    if (!message.empty()) errors.push_back(FileError(path, what, message));
+  };
+
+  check("campaign",
+        Query(raw,
+              "SELECT id, name, spec_hash, seed, engine_version, git_sha, model_hash, lnn_hash, "
+              "created_at, planned_flights, arms FROM campaign ORDER BY id",
+              [&](sqlite3_stmt* s) {
+                CampaignRow c;
+                c.id = Int(s, 0);
+                c.name = Text(s, 1);
+                c.spec_hash = Text(s, 2);
+                c.seed = static_cast<std::uint64_t>(Int(s, 3));
+                c.engine_version = Text(s, 4);
+                c.git_sha = Text(s, 5);
+                c.model_hash = Text(s, 6);
+                c.lnn_hash = Text(s, 7);
+                c.created_at = Text(s, 8);
+                c.planned_flights = Int(s, 9);
+                const nlohmann::json arms = nlohmann::json::parse(Text(s, 10), nullptr, false);
+                if (arms.is_array()) {
+                  for (const auto& a : arms) {
+                    if (a.is_string()) c.arms.push_back(a.get<std::string>());
+                  }
+                } else {
+                  errors.push_back(FileError(path, "campaign.arms",
+                                             "must be a JSON array of arm names (got '" + Text(s, 10) + "')"));
+                }
+                contents.campaigns.push_back(std::move(c));
+              }));
+
+  check("v_flight_fdd", Query(raw, kFlightSql, [&](sqlite3_stmt* s) {
+          FlightRow f;
+          f.campaign_id = Int(s, 0);
+          f.flight_index = Int(s, 1);
+          f.arm = Text(s, 2);
+          f.fault_actuator = static_cast<int>(Int(s, 3));
+          f.t_fault_s = OptionalReal(s, 4);
+          f.fault_lambda = OptionalReal(s, 5);
+          f.fault_bias = OptionalReal(s, 6);
+          f.outcome = Text(s, 7);
+          f.flight_time_s = Real(s, 8);
+          f.detected = Int(s, 9) != 0;
+          f.detection_delay_s = OptionalReal(s, 10);
+          f.false_alarm = Int(s, 11) != 0;
+          f.false_alarm_count = Int(s, 12);
+          f.wssr_max_pre_onset = OptionalReal(s, 13);
+          f.wssr_max_post_onset = OptionalReal(s, 14);
+          f.isolated_actuator = static_cast<int>(Int(s, 15));
+          f.lambda_hat = OptionalReal(s, 16);
+          f.bias_hat = OptionalReal(s, 17);
+          f.is_fault_free = Int(s, 18) != 0;
+          f.correct_isolation = Int(s, 19) != 0;
+          f.wrong_isolation = Int(s, 20) != 0;
+          f.missed = Int(s, 21) != 0;
+          f.pre_onset_s = Real(s, 22);
+          contents.flights.push_back(std::move(f));
+        }));
+
+  auto& views = contents.views;
+  auto key = [](sqlite3_stmt* s) { return std::make_pair(Int(s, 0), Text(s, 1)); };
+  check("v_detection", Query(raw, "SELECT campaign_id, arm, k, n, missed FROM v_detection",
+                             [&](sqlite3_stmt* s) {
+                               ViewCounts& v = views[key(s)];
+                               v.detected = Int(s, 2);
+                               v.faulty = Int(s, 3);
+                               v.missed = Int(s, 4);
+                             }));
+  check("v_false_alarm",
+        Query(raw,
+              "SELECT campaign_id, arm, k, n, k_fault_free, n_fault_free, alarm_count, exposure_h "
+              "FROM v_false_alarm",
+              [&](sqlite3_stmt* s) {
+                ViewCounts& v = views[key(s)];
+                v.false_alarm_flights = Int(s, 2);
+                v.flights = Int(s, 3);
+                v.false_alarm_fault_free = Int(s, 4);
+                v.fault_free = Int(s, 5);
+                v.alarm_count = Int(s, 6);
+                v.exposure_h = Real(s, 7);
+              }));
+  check("v_isolation", Query(raw, "SELECT campaign_id, arm, k, n, n_detected, wrong FROM v_isolation",
+                             [&](sqlite3_stmt* s) {
+                               ViewCounts& v = views[key(s)];
+                               v.correct_isolation = Int(s, 2);
+                               v.isolation_n = Int(s, 3);
+                               v.isolation_detected = Int(s, 4);
+                               v.wrong_isolation = Int(s, 5);
+                             }));
+  check("v_outcomes", Query(raw, "SELECT campaign_id, arm, outcome, n FROM v_outcomes",
+                            [&](sqlite3_stmt* s) { views[key(s)].outcomes[Text(s, 2)] = Int(s, 3); }));
+  check("v_isolation_confusion",
+        Query(raw, "SELECT campaign_id, arm, true_actuator, isolated_actuator, n FROM v_isolation_confusion",
+              [&](sqlite3_stmt* s) {
+                views[key(s)].confusion[{static_cast<int>(Int(s, 2)), static_cast<int>(Int(s, 3))}] = Int(s, 4);
+              }));
+  check("v_detection_delay",
+        Query(raw, "SELECT campaign_id, arm, detection_delay_s FROM v_detection_delay ORDER BY campaign_id, arm, flight_index",
+              [&](sqlite3_stmt* s) { views[key(s)].detection_delays_s.push_back(Real(s, 2)); }));
+
+  if (errors.empty() && contents.campaigns.empty()) {
+    errors.push_back(FileError(path, "campaign", "the database has no campaign row"));
+  }
+  // Every flight must belong to a campaign row (the schema's REFERENCES is not enforced by SQLite
+  // without PRAGMA foreign_keys).
+  std::set<std::int64_t> ids;
+  for (const CampaignRow& c : contents.campaigns) ids.insert(c.id);
+  for (const FlightRow& f : contents.flights) {
+    if (ids.count(f.campaign_id) == 0) {
+      errors.push_back(FileError(path, "flight.campaign_id",
+                                 "flight " + std::to_string(f.flight_index) + " (arm " + f.arm +
+                                     ") refers to campaign " + std::to_string(f.campaign_id) +
+                                     ", which has no campaign row"));
+      break;
+    }
+  }
+  if (!errors.empty()) return errors;
+  return contents;
+}
+
+}  // namespace shc::report
