@@ -16,7 +16,7 @@ constexpr double kProcessNoiseScale = 0.75;
 State DefaultProcessNoise() {
   // Per-step variances covering the simplified model's mismatch with the plant (rotor speed
   // held at Ωc, no governor, tail derivatives at hover, one RK4 step); tuned so that the
-  // fault-free NEES sits in its chi-square band (tests/fdd/ekf_statistical_test.cc).
+  // fault-free NEES sits in its chi-square band (tests/fdd/statistical_test.cc).
   State q;
   q << 5e-11, 5e-11, 5e-11,   // position [m²]
       5e-10, 5e-10, 1e-11,    // body velocity [(m/s)²]
