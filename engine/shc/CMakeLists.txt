@@ -1,3 +1,3 @@
 shc_add_library(shc
   SOURCES flight_record.cc flight.cc
-  DEPS shc::fdd shc::control shc::model shc::common)
+  DEPS shc::fdd shc::planning shc::control shc::model shc::common)

@@ -55,7 +55,129 @@ Vector<5> TrueEffectiveness(const model::ActuatorFault& f) {
   return lambda;
 }
 
+// ---- reference legs -------------------------------------------------------------------------
+
+// One reference of the flight with the controller used while tracking it.
+struct Leg {
+  Vector3d centre = Vector3d::Zero();
+  double path_parameter = 0.0;
+  ControllerDesign design;
+  Vector<kExt> equilibrium = Vector<kExt>::Zero();  // x̄ offset of the loop's equilibrium
+};
+
+ControllerDesign DesignFromEntry(const control::LibraryEntry& entry) {
+  ControllerDesign d;
+  d.ok = entry.ok();
+  d.message = entry.result.message;
+  d.synthesis_ms = entry.loaded_from_store ? 0.0 : entry.synthesis_ms;
+  if (!d.ok) return d;
+  d.K = entry.result.K;
+  d.Ec = entry.result.Ec;
+  d.P = entry.result.P;
+  d.Qr = entry.result.Qr;
+  d.has_sets = true;
+  return d;
+}
+
+// Equilibrium of the closed loop about a centre when a fault with effectiveness λ and bias
+// ū (absolute) acts on `actuator`: x_eq = (I − A − B K)⁻¹ D1 (ū − s*) (anti_windup.h). Zero for
+// the healthy loop.
+Vector<kExt> Equilibrium(const control::LibraryEntry& entry, int actuator, double bias,
+                         const Vector<5>& trim_servos) {
+  Vector<kExt> x = Vector<kExt>::Zero();
+  if (actuator < 0 || !entry.ok()) return x;
+  VectorXd w = VectorXd::Zero(5);
+  w(actuator) = bias - trim_servos(actuator);
+  const MatrixXd a_cl = entry.system.A + entry.system.B * entry.result.K;
+  const MatrixXd lhs = MatrixXd::Identity(kExt, kExt) - a_cl;
+  x = lhs.partialPivLu().solve(entry.system.D1 * w);
+  return x;
+}
+
+struct LegPlan {
+  bool ok = false;
+  std::string message;
+  std::vector<Leg> legs;
+  int solves = 0;
+};
+
+// ISBP (or a single design for a one-node path) through the library for one fault condition.
+LegPlan PlanLegs(const FlightContext& context, const Scene& scene, const control::DesignRequest& request,
+                 double start_parameter) {
+  LegPlan plan;
+  std::vector<planning::SphereObstacle> obstacles;
+  for (const SphereObstacle& o : scene.obstacles) obstacles.push_back({o.center, o.radius_m});
+  const Vector<5> trim_servos = context.trim.servos;
+  if (scene.path.size() < 2) {
+    control::DesignRequest r = request;
+    r.clearance_m = planning::MinSurfaceDistance(scene.path.front(), obstacles) - context.isbp.design_margin_m;
+    if (!std::isfinite(r.clearance_m)) r.clearance_m = std::numeric_limits<double>::infinity();
+    const auto entry = context.library->Get(r);
+    Leg leg;
+    leg.centre = scene.path.front();
+    leg.design = DesignFromEntry(*entry);
+    leg.equilibrium = Equilibrium(*entry, request.actuator, request.bias, trim_servos);
+    plan.ok = leg.design.ok;
+    plan.message = leg.design.message;
+    plan.legs.push_back(leg);
+    return plan;
+  }
+  planning::IsbpOptions options = context.isbp;
+  options.start_path_parameter = start_parameter;
+  const planning::IsbpPlan isbp = planning::PlanIsbp(planning::Polyline(scene.path), obstacles, *context.library,
+                                                     request, options);
+  plan.ok = isbp.outcome == planning::IsbpOutcome::kReachedGoal;
+  plan.message = std::string("ISBP: ") + planning::ToString(isbp.outcome) + (isbp.message.empty() ? "" : ": ") +
+                 isbp.message;
+  for (const planning::IsbpReference& ref : isbp.references) {
+    Leg leg;
+    leg.centre = ref.centre;
+    leg.path_parameter = ref.path_parameter;
+    if (ref.design) {
+      leg.design = DesignFromEntry(*ref.design);
+      leg.equilibrium = Equilibrium(*ref.design, request.actuator, request.bias, trim_servos);
+    }
+    if (leg.design.ok) plan.legs.push_back(leg);
+  }
+  if (plan.legs.empty()) plan.ok = false;
+  return plan;
+}
+
+// Legs every `spacing` metres with one provider design (no library).
+LegPlan FixedLegs(const Scene& scene, const ControllerDesign& design) {
+  LegPlan plan;
+  plan.ok = design.ok;
+  plan.message = design.message;
+  double s = 0.0;
+  Vector3d previous = scene.path.front();
+  for (const Vector3d& c : ReferencesAlong(scene.path, scene.reference_spacing_m)) {
+    s += (c - previous).norm();
+    previous = c;
+    Leg leg;
+    leg.centre = c;
+    leg.path_parameter = s;
+    leg.design = design;
+    plan.legs.push_back(leg);
+  }
+  return plan;
+}
+
+// Integrator value that keeps the command v − u* = K [xh; e] continuous when the gain changes
+// from K_old (with e_old) to K_new: least squares in e (5 equations, 4 unknowns).
+Vector<4> BumplessIntegrator(const Matrix<5, 18>& k_old, const Matrix<5, 18>& k_new, const Vector<14>& xh,
+                             const Vector<4>& e_old) {
+  Vector<18> x_old;
+  x_old << xh, e_old;
+  const Vector<5> target = k_old * x_old - k_new.leftCols<14>() * xh;
+  const Matrix<5, 4> ke = k_new.rightCols<4>();
+  return ke.colPivHouseholderQr().solve(target);
+}
+
 }  // namespace
+
+void UseControllerLibrary(FlightContext* context, std::shared_ptr<control::ControllerLibrary> library) {
+  context->library = std::move(library);
+}
 
 const char* ArmName(Arm arm) {
   switch (arm) {
@@ -150,20 +272,34 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm) 
   start.segment<3>(0) += spec.scene.path.front();
   diagnoser.Reset(start);
 
-  // ---- controller and references ----
-  ControllerDesign design = context.controllers(Vector<5>::Ones());
-  r.synthesis_ms += design.synthesis_ms;
-  if (!design.ok) {
-    r.outcome = FlightOutcome::kInfeasibleSynthesis;
-    r.message = design.message;
-    return result;
-  }
+  // ---- controller and reference legs ----
   const fdd::State x_trim = context.fdd_model->trim_state();
   const fdd::Input u_trim = context.fdd_model->trim_input();
-  const std::vector<Vector3d> refs = ReferencesAlong(spec.scene.path, spec.scene.reference_spacing_m);
-  std::size_t ref_index = std::min<std::size_t>(1, refs.size() - 1);
+  const bool library_mode = context.library != nullptr;
+  LegPlan plan;
+  if (library_mode) {
+    plan = PlanLegs(context, spec.scene, control::DesignRequest{}, 0.0);
+  } else {
+    plan = FixedLegs(spec.scene, context.controllers(Vector<5>::Ones()));
+  }
+  for (const Leg& leg : plan.legs) r.synthesis_ms += leg.design.synthesis_ms;
+  if (!plan.ok) {
+    r.outcome = FlightOutcome::kInfeasibleSynthesis;
+    r.message = plan.message;
+    return result;
+  }
+  std::vector<Leg> legs = std::move(plan.legs);
+  std::size_t leg = 0;
   const double switch_radius = 0.5 * spec.scene.reference_spacing_m;
   const Vector3d goal = spec.scene.path.back();
+
+  // Deviation of the estimate about a leg's centre: [xh − x_c; e] − equilibrium.
+  auto deviation = [&](const fdd::State& estimate, const Leg& l, const Vector<4>& e) {
+    Vector<kExt> x;
+    x << estimate - x_trim, e;
+    x.head<3>() -= l.centre;
+    return Vector<kExt>(x - l.equilibrium);
+  };
 
   Vector<4> integrator = Vector<4>::Zero();
   fdd::Input command = u_trim;
@@ -194,9 +330,9 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm) 
       r.message = "attitude or rotor-speed envelope exceeded";
       break;
     }
-    const double deviation = DistanceToPath(spec.scene.path, position);
-    max_tracking = std::max(max_tracking, deviation);
-    if (deviation > spec.max_path_deviation_m) {
+    const double path_deviation = DistanceToPath(spec.scene.path, position);
+    max_tracking = std::max(max_tracking, path_deviation);
+    if (path_deviation > spec.max_path_deviation_m) {
       outcome = FlightOutcome::kLostControl;
       r.message = "left the path corridor";
       break;
@@ -221,57 +357,131 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm) 
     }
     const int isolated = diagnoser.bank().isolated();
     if (isolated >= 0 && !r.t_isolate) r.t_isolate = t;
+    const fdd::State& estimate = diagnoser.ekf().state();
 
-    // ---- arm logic: reconfiguration ----
-    if (!reconfigured) {
-      Vector<5> lambda = Vector<5>::Ones();
+    // ---- arm logic: reconfiguration, evaluation, re-planning ----
+    if (!reconfigured && arm != Arm::kNoFtc) {
+      control::DesignRequest request;
       bool redesign = false;
       if (arm == Arm::kOracleFdd && fault.active() && t >= fault.onset_s) {
-        lambda = TrueEffectiveness(fault);
+        request.actuator = fault.actuator;
+        request.effectiveness = TrueEffectiveness(fault)(fault.actuator);
+        if (fault.kind == model::FaultKind::kStuck || fault.kind == model::FaultKind::kHardOver) {
+          request.bias = fault.kind == model::FaultKind::kHardOver ? fault.hard_over_position
+                                                                   : plant.servo_position()(fault.actuator);
+        } else {
+          request.bias = fault.bias;
+        }
         redesign = true;
       } else if ((arm == Arm::kShc || arm == Arm::kReconfigOnly) && isolated >= 0 && diagnoser.ahc().valid &&
                  t >= *r.t_isolate + spec.identification_delay_s) {
-        const double lambda_hat = std::clamp(diagnoser.ahc().effectiveness, 0.0, 1.0);
-        lambda(isolated) = std::floor(lambda_hat / spec.lambda_grid + 1e-9) * spec.lambda_grid;
+        request.actuator = isolated;
+        request.effectiveness = std::floor(std::clamp(diagnoser.ahc().effectiveness, 0.0, 1.0) / spec.lambda_grid +
+                                           1e-9) * spec.lambda_grid;
+        if (diagnoser.ahc().bias_identified) request.bias = std::clamp(diagnoser.ahc().bias, -1.0, 1.0);
         redesign = true;
       }
       if (redesign) {
         reconfigured = true;
-        const ControllerDesign post = context.controllers(lambda);
-        r.synthesis_ms += post.synthesis_ms;
-        if (post.ok) {
-          design = post;
-          integrator.setZero();  // the integrator restarts with the new gain (bumpless enough at hover)
+        const Matrix<5, 18> k_before = legs[leg].design.K;
+        const Vector<14> xh = estimate - x_trim;
+        std::vector<Leg> replacement;
+        if (!library_mode) {
+          Vector<5> lambda = Vector<5>::Ones();
+          lambda(request.actuator) = request.effectiveness;
+          const ControllerDesign post = context.controllers(lambda);
+          r.synthesis_ms += post.synthesis_ms;
+          if (post.ok) {
+            for (std::size_t j = leg; j < legs.size(); ++j) legs[j].design = post;
+          } else {
+            r.message = "reconfiguration infeasible: " + post.message;
+          }
         } else {
-          r.message = "reconfiguration infeasible: " + post.message;
+          // Post-fault designs for the remaining references (reconfig_only, and shc when the
+          // reference stays reachable); shc re-plans when it does not.
+          const double s_from = legs[leg > 0 ? leg - 1 : 0].path_parameter;
+          bool replan = false;
+          if (arm == Arm::kShc || arm == Arm::kOracleFdd) {
+            const LegPlan here = PlanLegs(context, Scene{{legs[leg].centre}, spec.scene.obstacles,
+                                                          spec.scene.goal_tolerance_m, spec.scene.reference_spacing_m},
+                                          request, 0.0);
+            r.synthesis_ms += here.legs.empty() ? 0.0 : here.legs.front().design.synthesis_ms;
+            if (here.ok) {
+              const Leg& pf = here.legs.front();
+              const Vector<kExt> xbar = deviation(estimate, pf, integrator);
+              r.in_safety_region_at_detection = xbar.dot(pf.design.P * xbar) <= 1.0;
+              const Vector3d from = legs[leg > 0 ? leg - 1 : 0].centre;
+              const Vector4d step(legs[leg].centre(0) - from(0), legs[leg].centre(1) - from(1),
+                                  legs[leg].centre(2) - from(2), 0.0);
+              r.reference_reachable = step.dot(pf.design.Qr * step) <= 1.0;
+              replan = !*r.reference_reachable;
+            } else {
+              r.message = "post-fault design infeasible: " + here.message;
+            }
+          }
+          if (replan) {
+            Scene rest = spec.scene;
+            const LegPlan fresh = PlanLegs(context, rest, request, s_from);
+            for (const Leg& l : fresh.legs) r.synthesis_ms += l.design.synthesis_ms;
+            if (fresh.ok) {
+              replacement = fresh.legs;
+              r.replanned = true;
+              ++r.replans;
+            } else {
+              r.message = "re-planning failed: " + fresh.message;
+            }
+          }
+          if (replacement.empty()) {
+            // Same references, post-fault designs.
+            for (std::size_t j = leg; j < legs.size(); ++j) {
+              const LegPlan one = PlanLegs(context, Scene{{legs[j].centre}, spec.scene.obstacles,
+                                                           spec.scene.goal_tolerance_m, spec.scene.reference_spacing_m},
+                                           request, 0.0);
+              if (!one.ok) continue;  // keep the nominal design for that reference
+              r.synthesis_ms += one.legs.front().design.synthesis_ms;
+              legs[j].design = one.legs.front().design;
+              legs[j].equilibrium = one.legs.front().equilibrium;
+            }
+          } else {
+            legs.erase(legs.begin() + static_cast<std::ptrdiff_t>(leg), legs.end());
+            legs.insert(legs.end(), replacement.begin(), replacement.end());
+          }
         }
-        if (arm == Arm::kShc && post.ok && post.has_sets) {
-          // Evaluator (seed §6): state and reference against the post-fault sets.
-          Vector<kExt> xe;
-          xe << diagnoser.ekf().state() - x_trim, integrator;
-          r.in_safety_region_at_detection = xe.dot(post.P * xe) <= 1.0;
-        }
+        integrator = BumplessIntegrator(k_before, legs[leg].design.K, xh - (Vector<14>() << legs[leg].centre,
+                                        Vector<11>::Zero()).finished(), integrator);
       }
     }
 
-    // ---- reference sequence ----
-    const fdd::State& estimate = diagnoser.ekf().state();
-    const Vector3d estimated_position = estimate.segment<3>(0);
-    while (ref_index + 1 < refs.size() && (estimated_position - refs[ref_index]).norm() < switch_radius) {
-      ++ref_index;
+    // ---- reference switching ----
+    while (leg + 1 < legs.size()) {
+      const Leg& next = legs[leg + 1];
+      bool take = false;
+      if (library_mode) {
+        const Vector<4> e = BumplessIntegrator(legs[leg].design.K, next.design.K,
+                                               (estimate - x_trim) - (Vector<14>() << legs[leg].centre,
+                                                                      Vector<11>::Zero()).finished(),
+                                               integrator);
+        const Vector<kExt> xbar = deviation(estimate, next, e);
+        take = xbar.dot(next.design.P * xbar) <= 1.0;
+        if (take) integrator = e;
+      } else {
+        take = (estimate.segment<3>(0) - legs[leg].centre).norm() < switch_radius;
+      }
+      if (!take) break;
+      ++leg;
     }
-    const Vector3d ref = refs[ref_index];
+    const Leg& current = legs[leg];
 
-    // ---- control: v = u* + K [xh; e];  e ← e + Ts (ref − C xh) − Ts Ec φ(v) ----
+    // ---- control: v = u* + K [xh − x_c; e];  e ← e + Ts (ref − C xh) − Ts Ec φ(v) ----
     Vector<kExt> xe;
     xe << estimate - x_trim, integrator;
-    command = u_trim + design.K * xe;
-    fdd::Input saturated = command.cwiseMax(-1.0).cwiseMin(1.0);
+    xe.head<3>() -= current.centre;
+    command = u_trim + current.design.K * xe;
+    const fdd::Input saturated = command.cwiseMax(-1.0).cwiseMin(1.0);
     const fdd::Input phi = command - saturated;
-    const Vector<4> output(estimate(0) - x_trim(0), estimate(1) - x_trim(1), estimate(2) - x_trim(2),
-                           estimate(8) - x_trim(8));
-    const Vector<4> reference(ref(0), ref(1), ref(2), 0.0);
-    integrator += ts * (reference - output) - ts * (design.Ec * phi);
+    // ref − C xh about the centre: the reference is the centre itself (ψ_ref = 0).
+    const Vector<4> output_error(-xe(0), -xe(1), -xe(2), -xe(8));
+    integrator += ts * output_error - ts * (current.design.Ec * phi);
 
     plant.Step(command);
     const bool any_clipped = plant.clipped().head<4>().any();
@@ -285,7 +495,7 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm) 
       TraceRow row;
       row.t = t;
       row.position = position;
-      row.reference = ref;
+      row.reference = current.centre;
       row.attitude = euler;
       row.command = command;
       row.actuator = plant.actuator_command();

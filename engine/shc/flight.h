@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "engine/common/eigen_types.h"
+#include "engine/control/controller_library.h"
 #include "engine/fdd/diagnoser.h"
 #include "engine/fdd/lnn.h"
 #include "engine/fdd/simplified_model.h"
@@ -33,6 +34,7 @@
 #include "engine/model/linearize.h"
 #include "engine/model/parameters.h"
 #include "engine/model/trim.h"
+#include "engine/planning/isbp.h"
 #include "engine/shc/flight_record.h"
 
 namespace shc {
@@ -85,6 +87,16 @@ using ControllerProvider = std::function<ControllerDesign(const Vector<5>& effec
 ControllerProvider MakeLqrProvider(const model::DesignModel& design, const ControllerWeights& weights);
 
 /// Built once per campaign and shared read-only by every flight.
+///
+/// Two controller modes:
+///  * `library` set: the chapter's method. Anti-windup designs (Theorems 2/3) from the shared,
+///    thread-safe controller library; the reference sequence from ISBP along the scene's path;
+///    a leg's reference is taken when the state (about that reference, with the integrator
+///    carried over bumplessly) lies in the leg's invariant set S; the shc arm evaluates the
+///    post-fault safety region and reachability and re-plans with ISBP when the reference is
+///    unreachable.
+///  * `library` null: `controllers` (e.g. plain LQR) with references every
+///    `Scene::reference_spacing_m` along the path, taken within half a spacing.
 struct FlightContext {
   model::HeliParameters params;
   std::string model_hash;
@@ -93,7 +105,12 @@ struct FlightContext {
   std::shared_ptr<const fdd::SimplifiedModel> fdd_model;
   fdd::LnnWeights lnn;
   ControllerProvider controllers;
+  std::shared_ptr<control::ControllerLibrary> library;
+  planning::IsbpOptions isbp;
 };
+
+/// Adds the LMI controller library (chapter weights) to a context: switches it to ISBP mode.
+void UseControllerLibrary(FlightContext* context, std::shared_ptr<control::ControllerLibrary> library);
 
 /// Trims at hover, builds the design and FDD models; `controllers` defaults to MakeLqrProvider.
 /// Returns a context with trim.converged == false if the trim fails (the caller reports it).
