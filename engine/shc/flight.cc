@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <set>
 
 #include "engine/common/check.h"
 #include "engine/common/random.h"
@@ -69,6 +70,7 @@ ControllerDesign DesignFromEntry(const control::LibraryEntry& entry) {
   ControllerDesign d;
   d.ok = entry.ok();
   d.message = entry.result.message;
+  d.key = entry.key;
   d.synthesis_ms = entry.loaded_from_store ? 0.0 : entry.synthesis_ms;
   if (!d.ok) return d;
   d.K = entry.result.K;
@@ -282,7 +284,11 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm) 
   } else {
     plan = FixedLegs(spec.scene, context.controllers(Vector<5>::Ones()));
   }
-  for (const Leg& leg : plan.legs) r.synthesis_ms += leg.design.synthesis_ms;
+  std::set<std::string> designs_used;  // synthesis time counted once per distinct design
+  auto count_synthesis = [&](const ControllerDesign& d) {
+    if (d.key.empty() || designs_used.insert(d.key).second) r.synthesis_ms += d.synthesis_ms;
+  };
+  for (const Leg& leg : plan.legs) count_synthesis(leg.design);
   if (!plan.ok) {
     r.outcome = FlightOutcome::kInfeasibleSynthesis;
     r.message = plan.message;
@@ -303,6 +309,13 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm) 
 
   Vector<4> integrator = Vector<4>::Zero();
   fdd::Input command = u_trim;
+  // What healthy servos make of the commands: the FDD's input model includes the known rate
+  // limits (a command step is slewed, not jumped), so manoeuvres are not mistaken for faults.
+  fdd::Input servo_model = u_trim;
+  const model::ActuatorParameters& act = params.actuators;
+  const Vector<5> max_slew = ts * (Vector<5>() << act.swash_rate_limit_per_s, act.swash_rate_limit_per_s,
+                                   act.swash_rate_limit_per_s, act.tail_rate_limit_per_s,
+                                   act.rotor_speed_rate_limit_per_s).finished();
   bool reconfigured = false;
   double wssr_pre = kNaN, wssr_post = kNaN;
   double saturated_run_s = 0.0;
@@ -349,7 +362,7 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm) 
 
     // ---- sensors and FDD ----
     const model::Measurement y = sensors.Measure(x);
-    const fdd::DiagnoserStep fdd_step = diagnoser.Step(t, command, y);
+    const fdd::DiagnoserStep fdd_step = diagnoser.Step(t, servo_model, y);
     if (fault.active() && t >= fault.onset_s) {
       wssr_post = std::isnan(wssr_post) ? fdd_step.detection.wssr : std::max(wssr_post, fdd_step.detection.wssr);
     } else {
@@ -390,7 +403,7 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm) 
           Vector<5> lambda = Vector<5>::Ones();
           lambda(request.actuator) = request.effectiveness;
           const ControllerDesign post = context.controllers(lambda);
-          r.synthesis_ms += post.synthesis_ms;
+          count_synthesis(post);
           if (post.ok) {
             for (std::size_t j = leg; j < legs.size(); ++j) legs[j].design = post;
           } else {
@@ -405,7 +418,7 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm) 
             const LegPlan here = PlanLegs(context, Scene{{legs[leg].centre}, spec.scene.obstacles,
                                                           spec.scene.goal_tolerance_m, spec.scene.reference_spacing_m},
                                           request, 0.0);
-            r.synthesis_ms += here.legs.empty() ? 0.0 : here.legs.front().design.synthesis_ms;
+            if (!here.legs.empty()) count_synthesis(here.legs.front().design);
             if (here.ok) {
               const Leg& pf = here.legs.front();
               const Vector<kExt> xbar = deviation(estimate, pf, integrator);
@@ -422,7 +435,7 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm) 
           if (replan) {
             Scene rest = spec.scene;
             const LegPlan fresh = PlanLegs(context, rest, request, s_from);
-            for (const Leg& l : fresh.legs) r.synthesis_ms += l.design.synthesis_ms;
+            for (const Leg& l : fresh.legs) count_synthesis(l.design);
             if (fresh.ok) {
               replacement = fresh.legs;
               r.replanned = true;
@@ -438,7 +451,7 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm) 
                                                            spec.scene.goal_tolerance_m, spec.scene.reference_spacing_m},
                                            request, 0.0);
               if (!one.ok) continue;  // keep the nominal design for that reference
-              r.synthesis_ms += one.legs.front().design.synthesis_ms;
+              count_synthesis(one.legs.front().design);
               legs[j].design = one.legs.front().design;
               legs[j].equilibrium = one.legs.front().equilibrium;
             }
@@ -457,13 +470,17 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm) 
       const Leg& next = legs[leg + 1];
       bool take = false;
       if (library_mode) {
-        const Vector<4> e = BumplessIntegrator(legs[leg].design.K, next.design.K,
-                                               (estimate - x_trim) - (Vector<14>() << legs[leg].centre,
-                                                                      Vector<11>::Zero()).finished(),
-                                               integrator);
-        const Vector<kExt> xbar = deviation(estimate, next, e);
-        take = xbar.dot(next.design.P * xbar) <= 1.0;
-        if (take) integrator = e;
+        // Inside the projection of S(next) on the plant states: some integrator value puts the
+        // extended state in S, min_e x̄ᵀPx̄ = x̄hᵀ(P_hh − P_he P_ee⁻¹ P_eh)x̄h ≤ 1. The integrator
+        // itself is carried over (it holds the trim correction of the current condition, e.g.
+        // an undiagnosed fault), so the switch needs no knowledge of the fault.
+        const Vector<kExt> xbar = deviation(estimate, next, integrator);
+        const Vector<14> xh = xbar.head<14>();
+        const Matrix<4, 4> p_ee = next.design.P.bottomRightCorner<4, 4>();
+        const Matrix<4, 14> p_eh = next.design.P.bottomLeftCorner<4, 14>();
+        const Matrix<14, 14> schur =
+            next.design.P.topLeftCorner<14, 14>() - p_eh.transpose() * p_ee.ldlt().solve(p_eh);
+        take = xh.dot(schur * xh) <= 1.0;
       } else {
         take = (estimate.segment<3>(0) - legs[leg].centre).norm() < switch_radius;
       }
@@ -476,15 +493,19 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm) 
     Vector<kExt> xe;
     xe << estimate - x_trim, integrator;
     xe.head<3>() -= current.centre;
-    command = u_trim + current.design.K * xe;
-    const fdd::Input saturated = command.cwiseMax(-1.0).cwiseMin(1.0);
-    const fdd::Input phi = command - saturated;
+    // The controller output is limited to the servo range, σ(v) of seed E110 (the synthesis'
+    // headroom assumes it); the plant then applies the fault and clips again (a no-op unless
+    // the faulty servo is driven past its travel).
+    const fdd::Input unsaturated = u_trim + current.design.K * xe;
+    command = unsaturated.cwiseMax(-1.0).cwiseMin(1.0);
+    const fdd::Input phi = unsaturated - command;
     // ref − C xh about the centre: the reference is the centre itself (ψ_ref = 0).
     const Vector<4> output_error(-xe(0), -xe(1), -xe(2), -xe(8));
     integrator += ts * output_error - ts * (current.design.Ec * phi);
 
     plant.Step(command);
-    const bool any_clipped = plant.clipped().head<4>().any();
+    servo_model += (command - servo_model).cwiseMax(-max_slew).cwiseMin(max_slew);
+    const bool any_clipped = (phi.head<4>().array() != 0.0).any() || plant.clipped().head<4>().any();
     if (any_clipped) {
       r.time_saturated_s += ts;
       saturated_run_s += ts;

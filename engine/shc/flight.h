@@ -7,8 +7,8 @@
 ///
 /// Per period k (t = k Ts):
 ///   y_k = sensors(plant);  FDD step with the command v_{k−1};  arm logic (below);
-///   xh = x̂k|k − x*;  v_k = u* + K [xh; e];  e ← e + Ts (ref − C xh) − Ts Ec φ(v_k);
-///   plant.Step(v_k)  (the plant applies the fault, clips and slews).
+///   xh = x̂k|k − x*;  v_k = u* + K [xh − x_c; e];  e ← e + Ts (ref − C xh) − Ts Ec φ(v_k);
+///   plant.Step(σ(v_k))  (σ: the command limit |v| ≤ 1; the plant applies the fault, clips, slews).
 /// Arms (common random numbers: the same seed gives the same noise in every arm):
 ///   no_ftc        the fault-free controller keeps flying;
 ///   reconfig_only after isolation and identification (λ̂ valid) the controller is redesigned for
@@ -75,7 +75,8 @@ struct ControllerDesign {
   Matrix<18, 18> P = Matrix<18, 18>::Zero(); ///< safety region S = {xᵀPx ≤ 1}; 0 if not designed
   Matrix<4, 4> Qr = Matrix<4, 4>::Zero();    ///< reachable set Sr = {refᵀQr ref ≤ 1}; 0 if none
   bool has_sets = false;            ///< P and Qr are certified invariant/reachable sets
-  double synthesis_ms = 0.0;
+  std::string key;                  ///< library key ("" for provider designs)
+  double synthesis_ms = 0.0;        ///< solve time of this design (once per distinct key per flight)
 };
 
 /// Designs a controller for the effectiveness vector Λ (5 entries, 1 = healthy). The flight calls
