@@ -1,0 +1,934 @@
+#include "engine/campaign/spec.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cstdio>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <toml++/toml.h>
+
+#include "engine/common/check.h"
+#include "engine/common/hash.h"
+#include "engine/common/random.h"
+#include "engine/fdd/detector.h"
+#include "engine/fdd/isolation.h"
+#include "engine/io/model_file.h"
+#include "engine/io/toml_reader.h"
+#include "engine/model/canonical.h"
+
+namespace shc::campaign {
+namespace {
+
+using Json = nlohmann::json;
+
+// Upper bounds that catch unit mix-ups rather than physics: an hour of flight at 50 Hz is 180 000
+// periods; a campaign of more than 2³¹ flights does not fit the LHS permutation tables.
+constexpr double kMaxDurationS = 3600.0;
+constexpr std::int64_t kMaxFlights = std::int64_t{1} << 31;
+// The model is valid near hover (heli-model.md §1); scene nodes farther than this from the start
+// are a unit error (mm for m), not a mission.
+constexpr double kMaxSceneExtentM = 1000.0;
+// Sensor noise scale: 0 = noiseless; 100× the published σ is far beyond any sensor of this class.
+constexpr double kMaxNoiseScale = 100.0;
+// Initial offsets beyond this put the start outside the linearisation's validity.
+constexpr double kMaxInitialOffsetM = 10.0;
+constexpr int kMaxIsolationHold = 10000;
+
+const char* const kArmNames[] = {"shc", "reconfig_only", "no_ftc", "oracle_fdd"};
+const char* const kActuatorNames[] = {"left", "right", "back", "tail"};
+const char* const kKindNames[] = {"abrupt", "incipient", "stuck", "hard_over"};
+
+std::string FormatNumber(double value) {
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  return std::string(buffer, result.ptr);
+}
+
+const char* TypeName(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::table: return "a table";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a float";
+    case toml::node_type::boolean: return "a boolean";
+    default: return "a date/time";
+  }
+}
+
+std::optional<double> AsNumber(const toml::node& n) {
+  if (const auto* f = n.as_floating_point()) return f->get();
+  if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
+  return std::nullopt;
+}
+
+// Closed interval a parameter's dispersion must stay inside.
+struct Bounds {
+  double min = -std::numeric_limits<double>::infinity();
+  double max = std::numeric_limits<double>::infinity();
+  bool Contains(double v) const { return std::isfinite(v) && v >= min && v <= max; }
+  bool bounded() const { return std::isfinite(min) || std::isfinite(max); }
+  std::string Describe() const {
+    if (std::isfinite(min) && std::isfinite(max)) {
+      return "[" + FormatNumber(min) + ", " + FormatNumber(max) + "]";
+    }
+    if (std::isfinite(min)) return ">= " + FormatNumber(min);
+    if (std::isfinite(max)) return "<= " + FormatNumber(max);
+    return "finite";
+  }
+};
+
+// Strict reader of one TOML table (the pattern of io::StrictTomlReader): every key asked for is
+// marked seen, every violation becomes a Diagnostic at the node's position, and Finish() reports
+// the keys nobody asked for.
+class Reader {
+ public:
+  Reader(const toml::table& table, const std::string& file, std::string prefix,
+         std::vector<Diagnostic>* errors)
+      : table_(table), file_(file), prefix_(std::move(prefix)), errors_(errors) {}
+
+  void Error(const toml::node* node, const std::string& name, const std::string& rule) {
+    const toml::source_region& src = node != nullptr ? node->source() : table_.source();
+    errors_->push_back(Diagnostic{file_, static_cast<int>(src.begin.line),
+                                  static_cast<int>(src.begin.column), prefix_ + name, rule});
+  }
+
+  const toml::node* Get(const char* name, bool required) {
+    seen_.insert(name);
+    const toml::node* node = table_.get(name);
+    if (node == nullptr && required) Error(nullptr, name, "missing key (required)");
+    return node;
+  }
+
+  void Number(const char* name, double* out, Bounds bounds, bool required = false) {
+    const toml::node* node = Get(name, required);
+    if (node == nullptr) return;
+    const std::optional<double> v = AsNumber(*node);
+    if (!v) {
+      Error(node, name, std::string("must be a number, got ") + TypeName(*node));
+    } else if (!bounds.Contains(*v)) {
+      Error(node, name, "must be in " + bounds.Describe() + " (got " + FormatNumber(*v) + ")");
+    } else {
+      *out = *v;
+    }
+  }
+
+  template <class I>
+  void Integer(const char* name, I* out, std::int64_t min, std::int64_t max, bool required = false) {
+    const toml::node* node = Get(name, required);
+    if (node == nullptr) return;
+    const auto* i = node->as_integer();
+    if (i == nullptr) {
+      Error(node, name, std::string("must be an integer, got ") + TypeName(*node));
+    } else if (i->get() < min || i->get() > max) {
+      Error(node, name, "must be in [" + std::to_string(min) + ", " + std::to_string(max) +
+                            "] (got " + std::to_string(i->get()) + ")");
+    } else {
+      *out = static_cast<I>(i->get());
+    }
+  }
+
+  // A non-empty string; `allowed` (if not empty) lists the accepted values.
+  void String(const char* name, std::string* out, bool required,
+              const std::vector<std::string>& allowed = {}) {
+    const toml::node* node = Get(name, required);
+    if (node == nullptr) return;
+    const auto* s = node->as_string();
+    if (s == nullptr) {
+      Error(node, name, std::string("must be a string, got ") + TypeName(*node));
+    } else if (s->get().empty()) {
+      Error(node, name, "must not be empty");
+    } else if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), s->get()) == allowed.end()) {
+      Error(node, name, "must be one of " + Join(allowed) + " (got \"" + s->get() + "\")");
+    } else {
+      *out = s->get();
+    }
+  }
+
+  // A 3-vector of numbers inside `bounds`.
+  bool Vector3(const toml::node* node, const std::string& name, Vector3d* out, Bounds bounds) {
+    const toml::array* arr = node->as_array();
+    if (arr == nullptr || arr->size() != 3) {
+      Error(node, name, "must be an array of 3 numbers [north, east, down] in m");
+      return false;
+    }
+    bool ok = true;
+    for (std::size_t k = 0; k < 3; ++k) {
+      const std::optional<double> v = AsNumber((*arr)[k]);
+      if (!v || !bounds.Contains(*v)) {
+        Error(&(*arr)[k], name + "[" + std::to_string(k) + "]",
+              "must be a number in " + bounds.Describe() + " m");
+        ok = false;
+      } else {
+        (*out)(static_cast<int>(k)) = *v;
+      }
+    }
+    return ok;
+  }
+
+  const toml::table* Section(const char* name) {
+    const toml::node* node = Get(name, false);
+    if (node == nullptr) return nullptr;
+    if (!node->is_table()) {
+      Error(node, name, std::string("must be a table, got ") + TypeName(*node));
+      return nullptr;
+    }
+    return node->as_table();
+  }
+
+  void Finish() {
+    for (const auto& [key, node] : table_) {
+      const std::string k(key.str());
+      if (seen_.count(k) == 0) Error(&node, k, "unknown key");
+    }
+  }
+
+  static std::string Join(const std::vector<std::string>& values) {
+    std::string out;
+    for (std::size_t i = 0; i < values.size(); ++i) out += (i ? ", " : "") + values[i];
+    return out;
+  }
+
+  const std::string& prefix() const { return prefix_; }
+  const std::string& file() const { return file_; }
+  std::vector<Diagnostic>* errors() { return errors_; }
+
+ private:
+  const toml::table& table_;
+  const std::string& file_;
+  std::string prefix_;
+  std::vector<Diagnostic>* errors_;
+  std::set<std::string> seen_;
+};
+
+// What a dispersed parameter may take.
+struct ParameterRule {
+  bool names = false;                 // true: names from `allowed`; false: numbers in `bounds`
+  std::vector<std::string> allowed;
+  Bounds bounds;
+  bool signs_only = false;            // numbers must be exactly −1 or +1
+};
+
+// Parses a dispersion: a number (constant), a string (one name), or an inline table
+// { dist = "constant" | "uniform" | "normal" | "truncated_normal" | "choice", ... }.
+void ReadDispersion(Reader* reader, const char* name, Dispersion* out, const ParameterRule& rule) {
+  const toml::node* node = reader->Get(name, false);
+  if (node == nullptr) return;
+  const std::string key = reader->prefix() + name;
+  std::vector<Diagnostic>* errors = reader->errors();
+  const std::size_t errors_before = errors->size();
+  Dispersion d;
+  if (const std::optional<double> v = AsNumber(*node)) {
+    d = Constant{*v};
+  } else if (const auto* s = node->as_string()) {
+    d = Choice{{s->get()}, {}};
+  } else if (const toml::table* t = node->as_table()) {
+    Reader sub(*t, reader->file(), key + ".", errors);
+    std::string dist;
+    sub.String("dist", &dist, true, {"constant", "uniform", "normal", "truncated_normal", "choice"});
+    const Bounds any;
+    if (dist == "constant") {
+      Constant c;
+      sub.Number("value", &c.value, any, true);
+      d = c;
+    } else if (dist == "uniform") {
+      Uniform u;
+      sub.Number("min", &u.min, any, true);
+      sub.Number("max", &u.max, any, true);
+      d = u;
+    } else if (dist == "normal") {
+      Normal n;
+      sub.Number("mean", &n.mean, any, true);
+      sub.Number("sd", &n.sd, any, true);
+      d = n;
+    } else if (dist == "truncated_normal") {
+      TruncatedNormal n;
+      sub.Number("mean", &n.mean, any, true);
+      sub.Number("sd", &n.sd, any, true);
+      sub.Number("min", &n.min, any, true);
+      sub.Number("max", &n.max, any, true);
+      d = n;
+    } else if (dist == "choice") {
+      Choice c;
+      if (const toml::node* values = sub.Get("values", true)) {
+        const toml::array* arr = values->as_array();
+        if (arr == nullptr || arr->empty()) {
+          sub.Error(values, "values", "must be a non-empty array of numbers or of names");
+        } else {
+          for (std::size_t k = 0; k < arr->size(); ++k) {
+            const toml::node& e = (*arr)[k];
+            if (const std::optional<double> number = AsNumber(e)) {
+              c.values.emplace_back(*number);
+            } else if (const auto* name_node = e.as_string()) {
+              c.values.emplace_back(name_node->get());
+            } else {
+              sub.Error(&e, "values[" + std::to_string(k) + "]",
+                        std::string("must be a number or a string, got ") + TypeName(e));
+            }
+          }
+        }
+      }
+      if (const toml::node* weights = sub.Get("weights", false)) {
+        const toml::array* arr = weights->as_array();
+        if (arr == nullptr) {
+          sub.Error(weights, "weights", "must be an array of numbers >= 0");
+        } else {
+          for (std::size_t k = 0; k < arr->size(); ++k) {
+            const std::optional<double> weight = AsNumber((*arr)[k]);
+            if (!weight) {
+              sub.Error(&(*arr)[k], "weights[" + std::to_string(k) + "]", "must be a number >= 0");
+            } else {
+              c.weights.push_back(*weight);
+            }
+          }
+        }
+      }
+      d = c;
+    }
+    sub.Finish();
+  } else {
+    reader->Error(node, name, std::string("must be a number, a name or a dispersion table "
+                                          "{ dist = ... }, got ") + TypeName(*node));
+    return;
+  }
+  if (errors->size() != errors_before) return;
+  // Rules of the dispersion itself (dispersion.h), at the node's position.
+  for (Diagnostic diag : Validate(d, key)) {
+    const std::string sub_key = diag.key;
+    diag.key.clear();
+    reader->Error(node, sub_key.substr(reader->prefix().size()), diag.rule);
+  }
+  if (errors->size() != errors_before) return;
+  // Rules of the parameter: the dispersion's whole support inside the parameter's domain.
+  auto fail = [&](const std::string& what) { reader->Error(node, name, what); };
+  if (rule.names) {
+    const auto* choice = std::get_if<Choice>(&d);
+    if (choice == nullptr) {
+      fail("must be a name or a choice of names among " + Reader::Join(rule.allowed));
+      return;
+    }
+    std::set<std::string> seen;
+    for (const ChoiceValue& v : choice->values) {
+      const auto* s = std::get_if<std::string>(&v);
+      if (s == nullptr) {
+        fail("choice values must be names among " + Reader::Join(rule.allowed));
+        return;
+      }
+      if (std::find(rule.allowed.begin(), rule.allowed.end(), *s) == rule.allowed.end()) {
+        fail("unknown value \"" + *s + "\" (must be one of " + Reader::Join(rule.allowed) + ")");
+      } else if (!seen.insert(*s).second) {
+        fail("value \"" + *s + "\" appears twice");
+      }
+    }
+  } else {
+    const Bounds& b = rule.bounds;
+    const std::string domain = "must lie in " + b.Describe();
+    std::visit(
+        [&](const auto& x) {
+          using T = std::decay_t<decltype(x)>;
+          if constexpr (std::is_same_v<T, Constant>) {
+            if (!b.Contains(x.value)) fail(domain + " (got " + FormatNumber(x.value) + ")");
+          } else if constexpr (std::is_same_v<T, Uniform>) {
+            if (!b.Contains(x.min) || !b.Contains(x.max)) {
+              fail("support [" + FormatNumber(x.min) + ", " + FormatNumber(x.max) + "] " + domain);
+            }
+          } else if constexpr (std::is_same_v<T, Normal>) {
+            if (b.bounded()) {
+              fail("a normal is unbounded but the value " + domain +
+                   "; use dist = \"truncated_normal\" with min and max inside it");
+            }
+          } else if constexpr (std::is_same_v<T, TruncatedNormal>) {
+            if (!b.Contains(x.min) || !b.Contains(x.max)) {
+              fail("truncation [" + FormatNumber(x.min) + ", " + FormatNumber(x.max) + "] " + domain);
+            }
+          } else {
+            for (const ChoiceValue& v : x.values) {
+              const auto* number = std::get_if<double>(&v);
+              if (number == nullptr) {
+                fail("choice values must be numbers");
+                return;
+              }
+              if (!b.Contains(*number)) fail("choice value " + FormatNumber(*number) + " " + domain);
+            }
+          }
+        },
+        d);
+    if (rule.signs_only) {
+      const auto* c = std::get_if<Constant>(&d);
+      const auto* choice = std::get_if<Choice>(&d);
+      bool ok = c != nullptr ? std::abs(c->value) == 1.0 : choice != nullptr;
+      if (choice != nullptr) {
+        for (const ChoiceValue& v : choice->values) {
+          const auto* number = std::get_if<double>(&v);
+          ok = ok && number != nullptr && std::abs(*number) == 1.0;
+        }
+      }
+      if (!ok) fail("must be -1 or 1, or a choice of them");
+    }
+  }
+  if (errors->size() == errors_before) *out = std::move(d);
+}
+
+std::string ResolvePath(const std::string& written, const std::string& base_directory) {
+  const std::filesystem::path p(written);
+  if (p.is_absolute() || base_directory.empty()) return p.lexically_normal().string();
+  return (std::filesystem::path(base_directory) / p).lexically_normal().string();
+}
+
+void CheckFile(Reader* reader, const toml::node* node, const char* name, const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    reader->Error(node, name, "file '" + path + "' does not exist or is not a regular file");
+  }
+}
+
+void ReadCampaignSection(Reader* r, const std::string& base_directory, CampaignSpec* spec) {
+  r->String("name", &spec->name, true);
+  r->Integer("seed", &spec->seed, 0, std::numeric_limits<std::int64_t>::max(), true);
+  r->Integer("flights", &spec->flights, 1, kMaxFlights, true);
+  std::string design = "mc";
+  r->String("design", &design, false, {"mc", "lhs", "sobol"});
+  spec->design = ParseDesignKind(design).value_or(DesignKind::kMonteCarlo);
+  if (const toml::node* node = r->Get("arms", false)) {
+    const toml::array* arr = node->as_array();
+    if (arr == nullptr || arr->empty()) {
+      r->Error(node, "arms", "must be a non-empty array of arm names (shc, reconfig_only, no_ftc, oracle_fdd)");
+    } else {
+      spec->arms.clear();
+      for (std::size_t k = 0; k < arr->size(); ++k) {
+        const toml::node& e = (*arr)[k];
+        const auto* s = e.as_string();
+        const std::string key = "arms[" + std::to_string(k) + "]";
+        int arm = -1;
+        for (int a = 0; a < kNumArms; ++a) {
+          if (s != nullptr && s->get() == kArmNames[a]) arm = a;
+        }
+        if (arm < 0) {
+          r->Error(&e, key, std::string("must be one of shc, reconfig_only, no_ftc, oracle_fdd (got ") +
+                                (s != nullptr ? "\"" + s->get() + "\"" : std::string(TypeName(e))) + ")");
+        } else if (std::find(spec->arms.begin(), spec->arms.end(), static_cast<Arm>(arm)) != spec->arms.end()) {
+          r->Error(&e, key, "arm \"" + s->get() + "\" appears twice");
+        } else {
+          spec->arms.push_back(static_cast<Arm>(arm));
+        }
+      }
+    }
+  }
+  r->Number("duration_s", &spec->duration_s, Bounds{0.02, kMaxDurationS});
+  const toml::node* model = r->Get("model", true);
+  r->String("model", &spec->model, true);
+  if (model != nullptr && !spec->model.empty()) {
+    spec->model_path = ResolvePath(spec->model, base_directory);
+    CheckFile(r, model, "model", spec->model_path);
+  }
+  const toml::node* lnn = r->Get("lnn_weights", false);
+  r->String("lnn_weights", &spec->lnn_weights, false);
+  if (lnn != nullptr && !spec->lnn_weights.empty()) {
+    spec->lnn_weights_path = ResolvePath(spec->lnn_weights, base_directory);
+    CheckFile(r, lnn, "lnn_weights", spec->lnn_weights_path);
+  }
+  r->Finish();
+}
+
+void ReadSceneSection(Reader* r, Scene* scene) {
+  const Bounds extent{-kMaxSceneExtentM, kMaxSceneExtentM};
+  if (const toml::node* node = r->Get("path", false)) {
+    const toml::array* arr = node->as_array();
+    if (arr == nullptr || arr->empty()) {
+      r->Error(node, "path", "must be a non-empty array of [north, east, down] nodes in m");
+    } else {
+      scene->path.clear();
+      for (std::size_t k = 0; k < arr->size(); ++k) {
+        Vector3d p = Vector3d::Zero();
+        if (r->Vector3(&(*arr)[k], "path[" + std::to_string(k) + "]", &p, extent)) scene->path.push_back(p);
+      }
+    }
+  }
+  if (const toml::node* node = r->Get("obstacles", false)) {
+    const toml::array* arr = node->as_array();
+    if (arr == nullptr) {
+      r->Error(node, "obstacles", "must be an array of tables { center = [n, e, d], radius_m = r }");
+    } else {
+      scene->obstacles.clear();
+      for (std::size_t k = 0; k < arr->size(); ++k) {
+        const std::string key = "obstacles[" + std::to_string(k) + "]";
+        const toml::table* t = (*arr)[k].as_table();
+        if (t == nullptr) {
+          r->Error(&(*arr)[k], key, "must be a table { center = [n, e, d], radius_m = r }");
+          continue;
+        }
+        Reader o(*t, r->file(), r->prefix() + key + ".", r->errors());
+        SphereObstacle obstacle;
+        if (const toml::node* c = o.Get("center", true)) o.Vector3(c, "center", &obstacle.center, extent);
+        o.Number("radius_m", &obstacle.radius_m, Bounds{1e-3, kMaxSceneExtentM}, true);
+        o.Finish();
+        scene->obstacles.push_back(obstacle);
+      }
+    }
+  }
+  r->Number("goal_tolerance_m", &scene->goal_tolerance_m, Bounds{1e-3, kMaxSceneExtentM});
+  r->Number("reference_spacing_m", &scene->reference_spacing_m, Bounds{1e-3, kMaxSceneExtentM});
+  r->Finish();
+}
+
+void ReadFaultSection(Reader* r, double duration_s, FaultSpec* fault) {
+  r->Number("fault_free_share", &fault->fault_free_share, Bounds{0.0, 1.0});
+  ParameterRule actuator{true, {kActuatorNames, kActuatorNames + 4}, {}, false};
+  ReadDispersion(r, "actuator", &fault->actuator, actuator);
+  ParameterRule kind{true, {kKindNames, kKindNames + 4}, {}, false};
+  ReadDispersion(r, "kind", &fault->kind, kind);
+  ReadDispersion(r, "time_s", &fault->time_s, ParameterRule{false, {}, Bounds{0.0, duration_s}, false});
+  ReadDispersion(r, "lambda", &fault->lambda, ParameterRule{false, {}, Bounds{0.0, 1.0}, false});
+  ReadDispersion(r, "bias", &fault->bias, ParameterRule{false, {}, Bounds{-1.0, 1.0}, false});
+  ReadDispersion(r, "ramp_s", &fault->ramp_s, ParameterRule{false, {}, Bounds{0.0, duration_s}, false});
+  ReadDispersion(r, "hard_over_position", &fault->hard_over_position,
+                 ParameterRule{false, {}, Bounds{-1.0, 1.0}, true});
+  r->Finish();
+}
+
+void ReadFddSection(Reader* r, FddSpec* f) {
+  r->Number("threshold", &f->threshold, Bounds{1e-12, 1e12});
+  r->Integer("persistence", &f->persistence, 1, fdd::kMaxPersistence);
+  r->Integer("isolation_window", &f->isolation_window, 1, fdd::kMaxIsolationWindow);
+  r->Integer("isolation_hold", &f->isolation_hold, 1, kMaxIsolationHold);
+  r->Number("identification_delay_s", &f->identification_delay_s, Bounds{0.0, kMaxDurationS});
+  r->Number("lambda_grid", &f->lambda_grid, Bounds{1e-3, 1.0});
+  r->Finish();
+}
+
+void ApplyFdd(const FddSpec& f, fdd::DiagnoserOptions* options) {
+  options->detector.threshold = f.threshold;
+  options->detector.persistence = f.persistence;
+  options->isolation.window = f.isolation_window;
+  options->isolation.hold = f.isolation_hold;
+}
+
+// ---- canonical JSON --------------------------------------------------------------------------
+
+Json ChoiceValueJson(const ChoiceValue& v) {
+  if (const auto* d = std::get_if<double>(&v)) return *d;
+  return std::get<std::string>(v);
+}
+
+Json DispersionJson(const Dispersion& d) {
+  return std::visit(
+      [](const auto& x) -> Json {
+        using T = std::decay_t<decltype(x)>;
+        if constexpr (std::is_same_v<T, Constant>) {
+          return Json{{"dist", "constant"}, {"value", x.value}};
+        } else if constexpr (std::is_same_v<T, Uniform>) {
+          return Json{{"dist", "uniform"}, {"min", x.min}, {"max", x.max}};
+        } else if constexpr (std::is_same_v<T, Normal>) {
+          return Json{{"dist", "normal"}, {"mean", x.mean}, {"sd", x.sd}};
+        } else if constexpr (std::is_same_v<T, TruncatedNormal>) {
+          return Json{{"dist", "truncated_normal"}, {"mean", x.mean}, {"sd", x.sd}, {"min", x.min},
+                      {"max", x.max}};
+        } else {
+          Json values = Json::array(), weights = Json::array();
+          for (const ChoiceValue& v : x.values) values.push_back(ChoiceValueJson(v));
+          for (std::size_t i = 0; i < x.values.size(); ++i) {
+            weights.push_back(x.weights.empty() ? 1.0 : x.weights[i]);
+          }
+          return Json{{"dist", "choice"}, {"values", values}, {"weights", weights}};
+        }
+      },
+      d);
+}
+
+Json Vector3Json(const Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
+
+Json ResolvedJson(const CampaignSpec& s) {
+  Json arms = Json::array();
+  for (Arm a : s.arms) arms.push_back(kArmNames[static_cast<int>(a)]);
+  Json campaign = {{"name", s.name},          {"seed", s.seed},
+                   {"flights", s.flights},    {"design", ToString(s.design)},
+                   {"arms", arms},            {"duration_s", s.duration_s},
+                   {"model", s.model},        {"lnn_weights", s.lnn_weights}};
+  Json path = Json::array(), obstacles = Json::array();
+  for (const Vector3d& p : s.scene.path) path.push_back(Vector3Json(p));
+  for (const SphereObstacle& o : s.scene.obstacles) {
+    obstacles.push_back(Json{{"center", Vector3Json(o.center)}, {"radius_m", o.radius_m}});
+  }
+  Json scene = {{"path", path},
+                {"obstacles", obstacles},
+                {"goal_tolerance_m", s.scene.goal_tolerance_m},
+                {"reference_spacing_m", s.scene.reference_spacing_m}};
+  const FaultSpec& f = s.fault;
+  Json fault = {{"fault_free_share", f.fault_free_share},
+                {"actuator", DispersionJson(f.actuator)},
+                {"kind", DispersionJson(f.kind)},
+                {"time_s", DispersionJson(f.time_s)},
+                {"lambda", DispersionJson(f.lambda)},
+                {"bias", DispersionJson(f.bias)},
+                {"ramp_s", DispersionJson(f.ramp_s)},
+                {"hard_over_position", DispersionJson(f.hard_over_position)}};
+  Json fdd = {{"threshold", s.fdd.threshold},
+              {"persistence", s.fdd.persistence},
+              {"isolation_window", s.fdd.isolation_window},
+              {"isolation_hold", s.fdd.isolation_hold},
+              {"identification_delay_s", s.fdd.identification_delay_s},
+              {"lambda_grid", s.fdd.lambda_grid}};
+  Json traces = {{"policy", ToString(s.traces.policy)}, {"first", s.traces.first}, {"every", s.traces.every}};
+  return Json{{"campaign", campaign},
+              {"scene", scene},
+              {"fault", fault},
+              {"fdd", fdd},
+              {"noise", {{"scale", DispersionJson(s.noise_scale)}}},
+              {"initial", {{"position_offset_m", DispersionJson(s.position_offset_m)}}},
+              {"envelope",
+               {{"max_attitude_rad", s.max_attitude_rad}, {"max_path_deviation_m", s.max_path_deviation_m}}},
+              {"traces", traces}};
+}
+
+// ---- sampling --------------------------------------------------------------------------------
+
+// A dispersion consumes a coordinate only if it varies: a one-value Choice is a constant.
+Coordinate Consumes(const Dispersion& d) {
+  if (const auto* c = std::get_if<Choice>(&d)) {
+    return c->values.size() > 1 ? Coordinate::kStratified : Coordinate::kNone;
+  }
+  return CoordinateOf(d);
+}
+
+bool HasFaultFreeStratum(const FaultSpec& f) { return f.fault_free_share > 0.0 && f.fault_free_share < 1.0; }
+
+// Hands out a flight's coordinates in the documented order.
+class PointCursor {
+ public:
+  explicit PointCursor(FlightPoint point) : point_(std::move(point)) {}
+  ChoiceValue Draw(const Dispersion& d) {
+    switch (Consumes(d)) {
+      case Coordinate::kNone: return Nominal(d);
+      case Coordinate::kContinuous:
+        SHC_CHECK(next_continuous_ < point_.continuous.size()) << "design has too few continuous dims";
+        return Sample(d, point_.continuous[next_continuous_++]);
+      case Coordinate::kStratified:
+        SHC_CHECK(next_stratified_ < point_.stratified.size()) << "design has too few stratified dims";
+        return Sample(d, point_.stratified[next_stratified_++]);
+    }
+    return Nominal(d);
+  }
+  double DrawNumber(const Dispersion& d) { return std::get<double>(Draw(d)); }
+  std::string DrawName(const Dispersion& d) { return std::get<std::string>(Draw(d)); }
+  double DrawStratum() {
+    SHC_CHECK(next_stratified_ < point_.stratified.size()) << "design has too few stratified dims";
+    return point_.stratified[next_stratified_++];
+  }
+  const FlightPoint& point() const { return point_; }
+
+ private:
+  FlightPoint point_;
+  std::size_t next_continuous_ = 0;
+  std::size_t next_stratified_ = 0;
+};
+
+// Keys of the parameters a flight applies; the same function serves sampled and applied values.
+Json ParametersJson(const FlightSpec& f) {
+  const model::ActuatorFault& fault = f.fault;
+  Json j;
+  j["seed"] = f.seed;
+  j["duration_s"] = f.duration_s;
+  j["noise_scale"] = f.sensor_noise_scale;
+  j["position_offset_m"] = Vector3Json(f.initial_position_offset_m);
+  const bool active = fault.active();
+  j["fault_free"] = !active;
+  j["actuator"] = active ? kActuatorNames[fault.actuator] : "none";
+  j["kind"] = active ? model::FaultKindName(fault.kind) : "none";
+  j["t_fault_s"] = active ? Json(fault.onset_s) : Json();
+  const bool has_lambda = active && (fault.kind == model::FaultKind::kAbrupt ||
+                                     fault.kind == model::FaultKind::kIncipient);
+  j["lambda"] = has_lambda ? Json(fault.effectiveness) : Json();
+  j["bias"] = has_lambda ? Json(fault.bias) : Json();
+  j["ramp_s"] = active && fault.kind == model::FaultKind::kIncipient ? Json(fault.ramp_s) : Json();
+  j["hard_over_position"] =
+      active && fault.kind == model::FaultKind::kHardOver ? Json(fault.hard_over_position) : Json();
+  return j;
+}
+
+}  // namespace
+
+const char* ToString(TracePolicy policy) {
+  switch (policy) {
+    case TracePolicy::kNone: return "none";
+    case TracePolicy::kFailures: return "failures";
+    case TracePolicy::kFirst: return "first";
+    case TracePolicy::kAll: return "all";
+  }
+  return "none";
+}
+
+Result<CampaignSpec> ParseCampaignSpec(const std::string& text, const std::string& file,
+                                       const std::string& base_directory) {
+  toml::table root;
+  try {
+    root = toml::parse(text, file);
+  } catch (const toml::parse_error& e) {
+    return std::vector<Diagnostic>{{file, static_cast<int>(e.source().begin.line),
+                                    static_cast<int>(e.source().begin.column), "",
+                                    "TOML syntax error: " + std::string(e.description())}};
+  }
+  std::vector<Diagnostic> errors;
+  CampaignSpec spec;
+  spec.file = file;
+  spec.text = text;
+  Reader top(root, file, "", &errors);
+  if (const toml::table* t = top.Section("campaign")) {
+    Reader r(*t, file, "campaign.", &errors);
+    ReadCampaignSection(&r, base_directory, &spec);
+  } else if (root.get("campaign") == nullptr) {
+    top.Error(nullptr, "campaign", "missing section (required)");
+  }
+  if (const toml::table* t = top.Section("scene")) {
+    Reader r(*t, file, "scene.", &errors);
+    ReadSceneSection(&r, &spec.scene);
+  }
+  if (const toml::table* t = top.Section("fault")) {
+    Reader r(*t, file, "fault.", &errors);
+    ReadFaultSection(&r, spec.duration_s, &spec.fault);
+  } else {
+    spec.fault.fault_free_share = 1.0;  // no [fault]: a fault-free campaign
+  }
+  if (const toml::table* t = top.Section("fdd")) {
+    Reader r(*t, file, "fdd.", &errors);
+    ReadFddSection(&r, &spec.fdd);
+  }
+  if (const toml::table* t = top.Section("noise")) {
+    Reader r(*t, file, "noise.", &errors);
+    ReadDispersion(&r, "scale", &spec.noise_scale, ParameterRule{false, {}, Bounds{0.0, kMaxNoiseScale}, false});
+    r.Finish();
+  }
+  if (const toml::table* t = top.Section("initial")) {
+    Reader r(*t, file, "initial.", &errors);
+    ReadDispersion(&r, "position_offset_m", &spec.position_offset_m, ParameterRule{false, {}, Bounds{}, false});
+    r.Finish();
+    const Dispersion& d = spec.position_offset_m;
+    // An unbounded normal is allowed per axis; its centre and spread must stay near the start.
+    const std::optional<double> mean = Mean(d);
+    const auto* normal = std::get_if<Normal>(&d);
+    if ((mean && std::abs(*mean) > kMaxInitialOffsetM) || (normal != nullptr && normal->sd > kMaxInitialOffsetM)) {
+      r.Error(t->get("position_offset_m"), "position_offset_m",
+              "mean and sd must be within " + FormatNumber(kMaxInitialOffsetM) + " m of the start");
+    }
+  }
+  if (const toml::table* t = top.Section("envelope")) {
+    Reader r(*t, file, "envelope.", &errors);
+    r.Number("max_attitude_rad", &spec.max_attitude_rad, Bounds{1e-3, 3.2});
+    r.Number("max_path_deviation_m", &spec.max_path_deviation_m, Bounds{1e-3, kMaxSceneExtentM});
+    r.Finish();
+  }
+  if (const toml::table* t = top.Section("traces")) {
+    Reader r(*t, file, "traces.", &errors);
+    std::string policy = "none";
+    r.String("policy", &policy, false, {"none", "failures", "first", "all"});
+    spec.traces.policy = policy == "failures" ? TracePolicy::kFailures
+                         : policy == "first"  ? TracePolicy::kFirst
+                         : policy == "all"    ? TracePolicy::kAll
+                                              : TracePolicy::kNone;
+    r.Integer("first", &spec.traces.first, 0, std::numeric_limits<std::int64_t>::max());
+    r.Integer("every", &spec.traces.every, 1, 100000);
+    r.Finish();
+  }
+  top.Finish();
+  if (errors.empty()) {
+    for (Diagnostic d : ValidateDesign(spec.design, static_cast<std::uint64_t>(spec.flights), DimsOf(spec))) {
+      d.file = file;
+      errors.push_back(d);
+    }
+  }
+  if (!errors.empty()) return errors;
+  ApplyFdd(spec.fdd, &spec.fdd_options);
+  return spec;
+}
+
+Result<CampaignSpec> LoadCampaignSpec(const std::string& path, const std::string& base_directory) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    return std::vector<Diagnostic>{{path, 0, 0, "", "cannot open file (does not exist or is not a regular file)"}};
+  }
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  if (!in.good() && !in.eof()) return std::vector<Diagnostic>{{path, 0, 0, "", "cannot read file"}};
+  const std::string base = !base_directory.empty()
+                               ? base_directory
+                               : std::filesystem::path(path).parent_path().string();
+  return ParseCampaignSpec(ss.str(), path, base.empty() ? "." : base);
+}
+
+std::string ResolvedSpecJson(const CampaignSpec& spec, int indent) { return ResolvedJson(spec).dump(indent); }
+
+std::string SpecHash(const CampaignSpec& spec) { return HexHash(ResolvedSpecJson(spec)); }
+
+std::string LnnHash(const fdd::LnnWeights& weights) {
+  std::string text;
+  char buffer[40];
+  for (const fdd::LinearNeuron& n : weights.neuron) {
+    for (int i = 0; i < fdd::kLnnInputs; ++i) {
+      std::snprintf(buffer, sizeof buffer, "%.17g ", n.W(i));
+      text += buffer;
+    }
+    std::snprintf(buffer, sizeof buffer, "%.17g\n", n.b);
+    text += buffer;
+  }
+  return HexHash(text);
+}
+
+namespace {
+
+Result<Campaign> FinishCampaign(Result<CampaignSpec> spec_result) {
+  if (!spec_result.ok()) return spec_result.errors();
+  Campaign c;
+  c.spec = std::move(spec_result).value();
+  std::vector<Diagnostic> errors;
+  Result<io::ModelFile> model = io::LoadModelFile(c.spec.model_path);
+  if (!model.ok()) {
+    errors = model.errors();
+  } else {
+    c.params = model.value().params;
+    c.model_name = model.value().name;
+    c.model_hash = model::ModelHash(c.params);
+  }
+  if (!c.spec.lnn_weights.empty()) {
+    // TODO(campaign): read the file once engine/fdd_io (LNN weights I/O) exists.
+    errors.push_back(Diagnostic{c.spec.file, 0, 0, "campaign.lnn_weights",
+                                "reading LNN weight files is not available in this build yet; remove "
+                                "the key to fly with the default weights"});
+  }
+  if (!errors.empty()) return errors;
+  c.default_lnn = true;
+  c.lnn_hash = LnnHash(c.lnn);
+  c.spec.fdd_options = fdd::DefaultDiagnoserOptions(c.params);
+  ApplyFdd(c.spec.fdd, &c.spec.fdd_options);
+  c.spec_hash = SpecHash(c.spec);
+  return c;
+}
+
+}  // namespace
+
+Result<Campaign> LoadCampaign(const std::string& path, const std::string& base_directory) {
+  return FinishCampaign(LoadCampaignSpec(path, base_directory));
+}
+
+Result<Campaign> LoadCampaignFromText(const std::string& text, const std::string& file,
+                                      const std::string& base_directory) {
+  return FinishCampaign(ParseCampaignSpec(text, file, base_directory));
+}
+
+DesignDims DimsOf(const CampaignSpec& spec) {
+  DesignDims dims;
+  auto count = [&dims](const Dispersion& d, int times = 1) {
+    const Coordinate c = Consumes(d);
+    if (c == Coordinate::kContinuous) dims.continuous += times;
+    if (c == Coordinate::kStratified) dims.stratified += times;
+  };
+  const FaultSpec& f = spec.fault;
+  if (HasFaultFreeStratum(f)) ++dims.stratified;
+  count(f.actuator);
+  count(f.kind);
+  count(f.hard_over_position);
+  count(f.time_s);
+  count(f.lambda);
+  count(f.bias);
+  count(f.ramp_s);
+  count(spec.noise_scale);
+  count(spec.position_offset_m, 3);
+  return dims;
+}
+
+Design MakeDesign(const CampaignSpec& spec) {
+  return Design(spec.design, spec.seed, static_cast<std::uint64_t>(spec.flights), DimsOf(spec));
+}
+
+std::uint64_t FlightSeed(std::uint64_t campaign_seed, std::int64_t index) {
+  return RandomStream(campaign_seed, static_cast<std::uint64_t>(index), StreamId("flight")).Bits();
+}
+
+SampledFlight SampleFlight(const CampaignSpec& spec, const Design& design, std::int64_t index) {
+  SHC_CHECK(index >= 0 && index < spec.flights) << "flight index " << index << " outside [0, " << spec.flights << ")";
+  const DesignDims dims = DimsOf(spec);
+  SHC_CHECK(design.dims().continuous == dims.continuous && design.dims().stratified == dims.stratified &&
+            design.num_flights() == static_cast<std::uint64_t>(spec.flights))
+      << "the design was not made for this spec (MakeDesign)";
+  PointCursor cursor(design.PointFor(static_cast<std::uint64_t>(index)));
+  const FaultSpec& f = spec.fault;
+
+  // Stratified factors first, then continuous coordinates, in the order of spec.h.
+  bool fault_free = f.fault_free_share >= 1.0;
+  if (HasFaultFreeStratum(f)) {
+    const Choice stratum{{0.0, 1.0}, {1.0 - f.fault_free_share, f.fault_free_share}};
+    fault_free = stratum.SampleIndex(cursor.DrawStratum()) == 1;
+  }
+  const std::string actuator = cursor.DrawName(f.actuator);
+  const std::string kind = cursor.DrawName(f.kind);
+  const double hard_over = cursor.DrawNumber(f.hard_over_position);
+  const double onset = cursor.DrawNumber(f.time_s);
+  const double lambda = cursor.DrawNumber(f.lambda);
+  const double bias = cursor.DrawNumber(f.bias);
+  const double ramp = cursor.DrawNumber(f.ramp_s);
+  const double noise = cursor.DrawNumber(spec.noise_scale);
+  Vector3d offset;
+  for (int axis = 0; axis < 3; ++axis) offset(axis) = cursor.DrawNumber(spec.position_offset_m);
+
+  SampledFlight out;
+  FlightSpec& fs = out.flight;
+  fs.flight_index = index;
+  fs.seed = FlightSeed(spec.seed, index);
+  fs.duration_s = spec.duration_s;
+  fs.scene = spec.scene;
+  fs.sensor_noise_scale = noise;
+  fs.initial_position_offset_m = offset;
+  fs.fdd = spec.fdd_options;
+  fs.identification_delay_s = spec.fdd.identification_delay_s;
+  fs.lambda_grid = spec.fdd.lambda_grid;
+  fs.max_attitude_rad = spec.max_attitude_rad;
+  fs.max_path_deviation_m = spec.max_path_deviation_m;
+  fs.trace_every = 0;
+  if (!fault_free) {
+    fs.fault.actuator = model::ActuatorFromName(actuator.c_str());
+    model::FaultKindFromName(kind.c_str(), &fs.fault.kind);
+    fs.fault.onset_s = onset;
+    fs.fault.effectiveness = lambda;
+    fs.fault.bias = bias;
+    fs.fault.ramp_s = ramp;
+    fs.fault.hard_over_position = hard_over;
+    // Stuck and hard-over faults have λ = 0 by definition (actuators.h); the record's ground truth
+    // then says so. Their ū is the latched position (stuck, not known before the flight: 0 here)
+    // or the hard-over side.
+    if (fs.fault.kind == model::FaultKind::kStuck || fs.fault.kind == model::FaultKind::kHardOver) {
+      fs.fault.effectiveness = 0.0;
+      fs.fault.bias = fs.fault.kind == model::FaultKind::kHardOver ? hard_over : 0.0;
+    }
+  }
+  // The sampled values, written from the draws (not from fs), so AppliedParametersJson(fs)
+  // equal to this is a real check that every draw reached the FlightSpec.
+  Json s;
+  s["seed"] = FlightSeed(spec.seed, index);
+  s["duration_s"] = spec.duration_s;
+  s["noise_scale"] = noise;
+  s["position_offset_m"] = Vector3Json(offset);
+  s["fault_free"] = fault_free;
+  s["actuator"] = fault_free ? "none" : actuator;
+  s["kind"] = fault_free ? "none" : kind;
+  s["t_fault_s"] = fault_free ? Json() : Json(onset);
+  const bool has_lambda = !fault_free && (kind == "abrupt" || kind == "incipient");
+  s["lambda"] = has_lambda ? Json(lambda) : Json();
+  s["bias"] = has_lambda ? Json(bias) : Json();
+  s["ramp_s"] = !fault_free && kind == "incipient" ? Json(ramp) : Json();
+  s["hard_over_position"] = !fault_free && kind == "hard_over" ? Json(hard_over) : Json();
+  out.sampled_json = s.dump();
+  return out;
+}
+
+FlightSpec FlightSpecFor(const CampaignSpec& spec, const Design& design, std::int64_t index) {
+  return SampleFlight(spec, design, index).flight;
+}
+
+std::string AppliedParametersJson(const FlightSpec& flight) { return ParametersJson(flight).dump(); }
+
+}  // namespace shc::campaign

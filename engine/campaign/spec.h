@@ -1,0 +1,159 @@
+#pragma once
+/// @file
+/// Campaign specs (DESIGN §5): a strict TOML file that says which flights a campaign flies, and
+/// the mapping of flight i to its shc::FlightSpec. The format is documented key by key in
+/// schemas/campaign.schema.json and in the comment block at the top of every shipped spec.
+///
+/// Loading (error channel 2): every unknown key, wrong type, out-of-range value, bad dispersion
+/// and unreadable file is one Diagnostic with file:line:column, the dotted key and the rule; all
+/// are reported at once. The core only ever sees a validated CampaignSpec.
+///
+/// Sampling: flight i's design point comes from Design::PointFor(i) (engine/campaign/design.h).
+/// Stratified factors, in this order: fault-free share, actuator, fault kind, hard-over side —
+/// each only when it is a Choice. Continuous coordinates, most important first: fault time, λ,
+/// bias, incipient ramp, sensor-noise scale, initial offset north, east, down — each only when
+/// it is dispersed (Uniform, Normal, TruncatedNormal). Constants consume no coordinate.
+/// The flight seed is RandomStream(campaign seed, i, StreamId("flight")).Bits(); all arms of a
+/// flight share it (common random numbers, DESIGN §4).
+///
+/// Thread-safety: a loaded CampaignSpec is an immutable value; SampleFlight is reentrant.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/campaign/design.h"
+#include "engine/campaign/dispersion.h"
+#include "engine/common/result.h"
+#include "engine/fdd/diagnoser.h"
+#include "engine/fdd/lnn.h"
+#include "engine/model/parameters.h"
+#include "engine/shc/flight.h"
+
+namespace shc::campaign {
+
+/// Which flights keep a time series in the `trace` table.
+enum class TracePolicy { kNone, kFailures, kFirst, kAll };
+const char* ToString(TracePolicy policy);
+
+struct TraceSpec {
+  TracePolicy policy = TracePolicy::kNone;
+  std::int64_t first = 10;  ///< kFirst: flights with index < first keep their trace
+  int every = 5;            ///< decimation: every n-th control period (n = 5 → 10 Hz)
+};
+
+/// The [fault] section. Dispersions are validated against the parameter's bounds: their whole
+/// support must lie inside (a normal is unbounded, so λ or t must use truncated_normal).
+struct FaultSpec {
+  double fault_free_share = 0.0;                 ///< share of fault-free flights, [0, 1]
+  Dispersion actuator = Choice{{std::string("left"), std::string("right"), std::string("back"),
+                                std::string("tail")}, {}};  ///< names: left right back tail
+  Dispersion kind = Choice{{std::string("abrupt")}, {}};  ///< abrupt incipient stuck hard_over
+  Dispersion time_s = Constant{20.0};            ///< onset [s], in [0, duration_s]
+  Dispersion lambda = Constant{0.6};             ///< effectiveness λ, in [0, 1]
+  Dispersion bias = Constant{0.0};               ///< ū, normalised servo units, in [−1, 1]
+  Dispersion ramp_s = Constant{2.0};             ///< incipient ramp [s], in [0, duration_s]
+  Dispersion hard_over_position = Constant{1.0}; ///< hard-over side, −1 or +1
+};
+
+/// The [fdd] section: overrides of the diagnoser defaults (fdd::DefaultDiagnoserOptions).
+struct FddSpec {
+  double threshold = 200.0;               ///< WSSR threshold γ
+  int persistence = 3;                    ///< consecutive exceedances for a detection
+  int isolation_window = 10;              ///< samples in the isolation residual average
+  int isolation_hold = 15;                ///< samples as candidate before isolation
+  double identification_delay_s = 1.0;    ///< reconfigure this long after isolation [s]
+  double lambda_grid = 0.05;              ///< λ̂ rounded down to this grid for the design
+};
+
+struct CampaignSpec {
+  // ---- provenance ----
+  std::string file;          ///< path the spec was read from
+  std::string text;          ///< the file's bytes (stored in the database)
+  // ---- [campaign] ----
+  std::string name;
+  std::uint64_t seed = 0;
+  std::int64_t flights = 1;
+  DesignKind design = DesignKind::kMonteCarlo;
+  std::vector<Arm> arms{Arm::kShc};
+  double duration_s = 60.0;
+  std::string model;          ///< as written (relative to the spec's directory)
+  std::string lnn_weights;    ///< as written; "" = default weights
+  std::string model_path;     ///< resolved path
+  std::string lnn_weights_path;  ///< resolved path, "" if none
+  // ---- sections ----
+  Scene scene;
+  FaultSpec fault;
+  FddSpec fdd;
+  Dispersion noise_scale = Constant{1.0};        ///< multiplies every sensor σ, ≥ 0
+  Dispersion position_offset_m = Constant{0.0};  ///< initial offset per NED axis [m], |x| ≤ 10
+  double max_attitude_rad = 1.0;                 ///< lost_control envelope
+  double max_path_deviation_m = 15.0;
+  TraceSpec traces;
+  /// Diagnoser configuration with the [fdd] overrides applied: on DiagnoserOptions{} after
+  /// LoadCampaignSpec, on the model's fdd::DefaultDiagnoserOptions after LoadCampaign.
+  fdd::DiagnoserOptions fdd_options;
+};
+
+/// Reads and validates a spec file. Paths (model, lnn_weights) are resolved against the spec's
+/// directory, or against `base_directory` when it is not empty (replay of a stored spec).
+/// Does not read the model file; LoadCampaign does.
+Result<CampaignSpec> LoadCampaignSpec(const std::string& path, const std::string& base_directory = "");
+/// The same from text; `file` names the source in diagnostics.
+Result<CampaignSpec> ParseCampaignSpec(const std::string& text, const std::string& file,
+                                       const std::string& base_directory);
+
+/// The resolved spec with every default, as canonical JSON (sorted keys, round-trip numbers,
+/// no provenance and no resolved paths: the same spec gives the same text in any checkout).
+std::string ResolvedSpecJson(const CampaignSpec& spec, int indent = -1);
+/// FNV-1a 64 of ResolvedSpecJson(spec) (16 hex digits).
+std::string SpecHash(const CampaignSpec& spec);
+
+/// Coordinates the spec's design needs.
+DesignDims DimsOf(const CampaignSpec& spec);
+/// The spec's design (validated by LoadCampaignSpec, so this does not throw).
+Design MakeDesign(const CampaignSpec& spec);
+
+/// A spec with its model and LNN weights loaded: everything a run, fly or replay needs.
+struct Campaign {
+  CampaignSpec spec;
+  model::HeliParameters params;
+  std::string model_name;
+  std::string model_hash;    ///< model::ModelHash of params
+  fdd::LnnWeights lnn;
+  std::string lnn_hash;      ///< hash of the canonical text of `lnn`
+  bool default_lnn = true;   ///< no lnn_weights file: the default (untrained) weights
+  std::string spec_hash;     ///< SpecHash(spec)
+};
+
+/// LoadCampaignSpec, then the model file (and LNN weights): all diagnostics of both at once.
+Result<Campaign> LoadCampaign(const std::string& path, const std::string& base_directory = "");
+/// The same from stored text (replay).
+Result<Campaign> LoadCampaignFromText(const std::string& text, const std::string& file,
+                                      const std::string& base_directory);
+
+/// Canonical text of LNN weights (17 significant digits) and its hash.
+std::string LnnHash(const fdd::LnnWeights& weights);
+
+/// Flight i: the FlightSpec to fly and the canonical JSON of every sampled parameter.
+struct SampledFlight {
+  FlightSpec flight;
+  std::string sampled_json;  ///< {"actuator":..., "kind":..., "t_fault_s":..., ...}
+};
+
+/// Maps the design point of flight `index` ∈ [0, spec.flights) to its FlightSpec (trace_every
+/// = 0; the runner sets it). Deterministic: a pure function of (spec, design, index), so any
+/// order of calls and any thread gives the same bits. @throws std::logic_error for an index out
+/// of range or a design of other dimensions than DimsOf(spec).
+SampledFlight SampleFlight(const CampaignSpec& spec, const Design& design, std::int64_t index);
+/// SampleFlight(...).flight.
+FlightSpec FlightSpecFor(const CampaignSpec& spec, const Design& design, std::int64_t index);
+
+/// The parameters a FlightSpec applies, as canonical JSON with the same keys as sampled_json.
+std::string AppliedParametersJson(const FlightSpec& flight);
+
+/// The flight seed of flight `index`.
+std::uint64_t FlightSeed(std::uint64_t campaign_seed, std::int64_t index);
+
+}  // namespace shc::campaign
