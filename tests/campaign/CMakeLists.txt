@@ -1,2 +1,3 @@
 shc_add_test(campaign_dispersion_test SOURCES dispersion_test.cc DEPS shc::campaign LABELS unit)
 shc_add_test(campaign_design_test SOURCES design_test.cc DEPS shc::campaign LABELS unit)
+shc_add_test(campaign_spec_test SOURCES spec_test.cc DEPS shc::campaign LABELS unit)
