@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <string>
 
+#include "analysis/report/database.h"
+
 namespace shc::report {
 namespace {
 
@@ -260,7 +262,9 @@ Layout LayoutReport(const json& report) {
       Table t{Prefix(report, c) + "Outcomes", kProportionHeader, {}};
       t.header[0] = "arm: outcome";
       for (const json& a : c["arms"]) {
-        for (const auto& [name, p] : a["outcomes"].items()) t.rows.push_back(ProportionRow(Str(a["name"]) + ": " + name, p));
+        for (const char* name : kOutcomeNames) {
+          t.rows.push_back(ProportionRow(Str(a["name"]) + ": " + name, a["outcomes"][name]));
+        }
       }
       x.blocks.push_back(TableBlock(t));
     }
@@ -356,6 +360,7 @@ Layout LayoutReport(const json& report) {
       const json& te = c["bins"]["fault_time_edges_s"];
       std::vector<std::string> lambda_labels, time_labels;
       for (std::size_t i = 0; i + 1 < le.size(); ++i) lambda_labels.push_back(Bin({le[i], le[i + 1]}));
+      if (!lambda_labels.empty()) lambda_labels.back().back() = ']';  // the last λ bin is closed
       for (std::size_t i = 0; i + 1 < te.size(); ++i) time_labels.push_back(Bin({te[i], te[i + 1]}));
       if (time_labels.empty()) {
         x.blocks.push_back(Text(Prefix(report, c) + "no faulty flight with a fault time: no map."));

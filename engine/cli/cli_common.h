@@ -63,6 +63,7 @@ nlohmann::json MatrixToJson(const M& m) {
 
 /// Subcommand registration, one per file.
 void RegisterModelCommands(CLI::App& app);
+void RegisterReportCommands(CLI::App& app);  // report
 void RegisterSynthCommands(CLI::App& app);  // synth
 
 }  // namespace shc::cli

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("shc ") + shc::kEngineVersion + " (git " +
                                         shc::kGitRevision + ")");
   RegisterModelCommands(app);
+  RegisterReportCommands(app);
   RegisterSynthCommands(app);
 
   try {
