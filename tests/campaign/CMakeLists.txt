@@ -1,3 +1,4 @@
 shc_add_test(campaign_dispersion_test SOURCES dispersion_test.cc DEPS shc::campaign LABELS unit)
 shc_add_test(campaign_design_test SOURCES design_test.cc DEPS shc::campaign LABELS unit)
 shc_add_test(campaign_spec_test SOURCES spec_test.cc DEPS shc::campaign LABELS unit)
+shc_add_test(campaign_spec_schema_test SOURCES spec_schema_test.cc DEPS shc::campaign nlohmann_json::nlohmann_json LABELS unit)
