@@ -1,5 +1,5 @@
 shc_add_library(fdd
   SOURCES simplified_model.cc ekf.cc detector.cc identification.cc isolation.cc diagnoser.cc
-          fdd_flight.cc lnn_training.cc
+          fdd_flight.cc lnn_training.cc hover_lqr.cc
   DEPS shc::model shc::common Eigen3::Eigen
-  PRIVATE_DEPS Ceres::ceres)
+  PRIVATE_DEPS Ceres::ceres shc::control)
