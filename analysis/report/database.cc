@@ -106,6 +106,9 @@ Result<DatabaseContents> ReadDatabase(const std::string& path) {
   auto check = [&](const std::string& what, const std::string& message) {
     if (!message.empty()) errors.push_back(FileError(path, what, message));
   };
+  // One read transaction: every query sees the same snapshot, even while a campaign is still
+  // committing batches to the database (WAL).
+  check("BEGIN", Query(raw, "BEGIN", [](sqlite3_stmt*) {}));
 
   check("campaign",
         Query(raw,
@@ -203,6 +206,8 @@ Result<DatabaseContents> ReadDatabase(const std::string& path) {
   check("v_detection_delay",
         Query(raw, "SELECT campaign_id, arm, detection_delay_s FROM v_detection_delay ORDER BY campaign_id, arm, flight_index",
               [&](sqlite3_stmt* s) { views[key(s)].detection_delays_s.push_back(Real(s, 2)); }));
+
+  Query(raw, "COMMIT", [](sqlite3_stmt*) {});  // ends the read transaction; nothing was written
 
   if (errors.empty() && contents.campaigns.empty()) {
     errors.push_back(FileError(path, "campaign", "the database has no campaign row"));
