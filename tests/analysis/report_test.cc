@@ -31,6 +31,13 @@ using test::TestFlight;
 // may still differ in the last bits through summation order: 1e-12 relative is far below the 4
 // printed decimals.
 constexpr double kSumTolerance = 1e-12;
+// Published interval ends are given to 3 decimals: half a unit of the last digit.
+constexpr double kPublishedRounding = 0.0005;
+// The type-7 median is one interpolation between two stored doubles on both sides: a few ulps.
+constexpr double kInterpolationTolerance = 1e-15;
+// Gate thresholds just above/below a value are written with std::to_string (6 decimals, rounding
+// up to 5e-7): a step of 1e-5 stays on the intended side.
+constexpr double kGateStep = 1e-5;
 
 std::string TempPath(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / ("shc_report_test_" + std::to_string(::getpid()));
@@ -163,8 +170,8 @@ TEST(Report, PublishedIntervalValues) {
   const json report = Build(path);
   const json& a = Arm(report, "shc");
   ExpectProportion(a["p_detect"], 950, 1000, "p_detect");
-  EXPECT_NEAR(a["p_detect"]["wilson_95"][0].get<double>(), 0.935, 0.0005);
-  EXPECT_NEAR(a["p_detect"]["wilson_95"][1].get<double>(), 0.962, 0.0005);
+  EXPECT_NEAR(a["p_detect"]["wilson_95"][0].get<double>(), 0.935, kPublishedRounding);
+  EXPECT_NEAR(a["p_detect"]["wilson_95"][1].get<double>(), 0.962, kPublishedRounding);
   ExpectProportion(a["p_false_alarm"], 0, 299, "p_false_alarm");
   EXPECT_LT(a["p_false_alarm"]["zero_failure_upper_95"].get<double>(), 0.01);
   EXPECT_GT(a["p_false_alarm"]["zero_failure_upper_95"].get<double>(), 0.0099);
@@ -273,7 +280,7 @@ TEST(Report, NumbersEqualDirectSqlCounts) {
     const double h = 0.5 * static_cast<double>(delays.size() - 1);
     const std::size_t lo = static_cast<std::size_t>(std::floor(h));
     const double median = delays[lo] + (h - static_cast<double>(lo)) * (delays[std::min(lo + 1, delays.size() - 1)] - delays[lo]);
-    EXPECT_NEAR(d["median"].get<double>(), median, 1e-15);
+    EXPECT_NEAR(d["median"].get<double>(), median, kInterpolationTolerance);
     EXPECT_FALSE(d["wilks_95_95"].is_null());  // N ≥ 59
     // ROC sample sizes.
     EXPECT_EQ(a["roc"]["negatives"].get<std::uint64_t>(), sql.Count(in_arm + " AND wssr_max_pre_onset IS NOT NULL"));
@@ -359,14 +366,14 @@ TEST(Gates, EvaluatePassFailAndNotMeasured) {
     EXPECT_TRUE(g.ok()) << gate;
     return EvaluateGates(g.value(), report, "g.toml");
   };
-  EXPECT_TRUE(evaluate("p(p_detect) >= " + std::to_string(p_detect - 1e-6)).value()["passed"].get<bool>());
-  EXPECT_FALSE(evaluate("lower95(p_detect) >= " + std::to_string(lower + 1e-6)).value()["passed"].get<bool>());
-  EXPECT_TRUE(evaluate("lower95(p_detect) >= " + std::to_string(lower - 1e-6)).value()["passed"].get<bool>());
+  EXPECT_TRUE(evaluate("p(p_detect) >= " + std::to_string(p_detect - kGateStep)).value()["passed"].get<bool>());
+  EXPECT_FALSE(evaluate("lower95(p_detect) >= " + std::to_string(lower + kGateStep)).value()["passed"].get<bool>());
+  EXPECT_TRUE(evaluate("lower95(p_detect) >= " + std::to_string(lower - kGateStep)).value()["passed"].get<bool>());
   // Without arm the gate is checked in both arms.
   EXPECT_EQ(evaluate("n(p_detect) > 0").value()["results"].size(), 2u);
   // shc is safer than no_ftc in the synthetic data.
   const double safe_shc = Arm(report, "shc")["outcomes"]["reached_goal"]["p"].get<double>();
-  const json r = evaluate("p(outcome.reached_goal) >= " + std::to_string(safe_shc - 1e-6)).value();
+  const json r = evaluate("p(outcome.reached_goal) >= " + std::to_string(safe_shc - kGateStep)).value();
   EXPECT_FALSE(r["passed"].get<bool>());
   EXPECT_TRUE(r["results"][0]["passed"].get<bool>());
   EXPECT_FALSE(r["results"][1]["passed"].get<bool>());
