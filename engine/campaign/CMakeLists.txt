@@ -4,5 +4,13 @@ shc_add_library(campaign
     design.cc
     spec.cc
     record_json.cc
-  DEPS shc::common Boost::boost shc::shc shc::io
+    store.cc
+    batch_writer.cc
+  DEPS shc::common Boost::boost shc::shc shc::io SQLite::SQLite3 Threads::Threads
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
+
+# schemas/results.sql is the one source of the results schema: embedded verbatim into the library.
+set(SHC_RESULTS_SQL_FILE ${PROJECT_SOURCE_DIR}/schemas/results.sql)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${SHC_RESULTS_SQL_FILE})
+file(READ ${SHC_RESULTS_SQL_FILE} SHC_RESULTS_SQL)
+configure_file(results_schema.h.in ${PROJECT_BINARY_DIR}/generated/engine/campaign/results_schema.h @ONLY)

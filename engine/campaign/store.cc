@@ -1,0 +1,798 @@
+#include "engine/campaign/store.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cmath>
+#include <ctime>
+#include <filesystem>
+#include <string_view>
+#include <utility>
+#include <variant>
+
+#include <nlohmann/json.hpp>
+#include <sqlite3.h>
+
+#include "engine/campaign/results_schema.h"
+#include "engine/common/check.h"
+#include "engine/common/hash.h"
+
+namespace shc::campaign {
+namespace {
+
+namespace fs = std::filesystem;
+
+// ---- the flight columns, listed once ------------------------------------------------------------
+
+// Every column of `flight` but campaign_id, in the order of FlightValues. The two wall-clock columns
+// come last so that the content hash covers exactly the first kHashedColumns.
+constexpr std::array kFlightColumns{
+    "flight_index", "arm", "seed", "parameters_json",
+    "fault_actuator", "fault_kind", "t_fault_s", "fault_lambda", "fault_bias",
+    "outcome", "message", "flight_time_s",
+    "detected", "t_alarm_s", "t_detect_s", "detection_delay_s", "false_alarm", "false_alarm_count",
+    "wssr_max_pre_onset", "wssr_max_post_onset", "isolated_actuator", "t_isolate_s", "lambda_hat",
+    "bias_hat",
+    "replanned", "replans", "in_safety_region_at_detection", "reference_reachable",
+    "min_clearance_m", "max_tracking_error_m", "final_position_error_m", "time_saturated_s",
+    "synthesis_ms", "wall_ms"};
+constexpr std::size_t kHashedColumns = kFlightColumns.size() - 2;  // without synthesis_ms, wall_ms
+
+// One SQL value: NULL, INTEGER, REAL or TEXT.
+using Value = std::variant<std::monostate, std::int64_t, double, std::string>;
+using FlightValues = std::array<Value, kFlightColumns.size()>;
+
+// SQLite stores NaN as NULL and −0.0 as 0 (a REAL without fraction is written as an integer);
+// do the same here so that records and databases hash alike.
+Value Real(double v) {
+  if (std::isnan(v)) return Value{};
+  return Value{v == 0.0 ? 0.0 : v};
+}
+Value Real(const std::optional<double>& v) { return v ? Real(*v) : Value{}; }
+Value Integer(std::int64_t v) { return Value{v}; }
+Value Boolean(bool v) { return Value{std::int64_t{v ? 1 : 0}}; }
+Value Boolean(const std::optional<bool>& v) { return v ? Boolean(*v) : Value{}; }
+
+Value Text(const std::string& v) { return Value{v}; }
+
+FlightValues ToValues(const FlightRecord& r) {
+  std::array values{
+      Integer(r.flight_index), Text(r.arm), Integer(std::bit_cast<std::int64_t>(r.seed)),
+      Text(r.parameters_json),
+      Integer(r.fault_actuator), Text(r.fault_kind), Real(r.t_fault), Real(r.fault_lambda),
+      Real(r.fault_bias),
+      Text(FlightOutcomeName(r.outcome)), Text(r.message), Real(r.flight_time_s),
+      Boolean(r.detected), Real(r.t_alarm), Real(r.t_detect), Real(r.detection_delay_s),
+      Boolean(r.false_alarm), Integer(r.false_alarm_count),
+      Real(r.wssr_max_pre_onset), Real(r.wssr_max_post_onset), Integer(r.isolated_actuator),
+      Real(r.t_isolate), Real(r.lambda_hat), Real(r.bias_hat),
+      Boolean(r.replanned), Integer(r.replans), Boolean(r.in_safety_region_at_detection),
+      Boolean(r.reference_reachable), Real(r.min_clearance_m), Real(r.max_tracking_error_m),
+      Real(r.final_position_error_m), Real(r.time_saturated_s),
+      Real(r.synthesis_ms), Real(r.wall_ms)};
+  static_assert(values.size() == kFlightColumns.size(), "one value per column of kFlightColumns");
+  return values;
+}
+
+std::string ColumnList(const char* prefix = "") {
+  std::string out;
+  for (const char* c : kFlightColumns) out += (out.empty() ? "" : ", ") + std::string(prefix) + c;
+  return out;
+}
+
+// ---- canonical encoding for the content hash ---------------------------------------------------
+
+class RowHasher {
+ public:
+  RowHasher() {
+    fnv_.Update("shc flight content hash v1\n");
+    for (std::size_t i = 0; i < kHashedColumns; ++i) {
+      fnv_.Update(kFlightColumns[i]);
+      fnv_.Update("\n");
+    }
+  }
+  void Null() { fnv_.Update("N"); }
+  void Integer(std::int64_t v) {
+    fnv_.Update("I");
+    Word(std::bit_cast<std::uint64_t>(v));
+  }
+  void Real(double v) {
+    fnv_.Update("R");
+    Word(std::bit_cast<std::uint64_t>(v));
+  }
+  void Text(std::string_view s) {
+    fnv_.Update("T");
+    Word(s.size());
+    fnv_.Update(s);
+  }
+  void Blob(std::string_view s) {
+    fnv_.Update("B");
+    Word(s.size());
+    fnv_.Update(s);
+  }
+  void EndRow() { ++rows_; }
+  std::string Finish() {
+    fnv_.Update("E");
+    Word(rows_);
+    return Hex64(fnv_.digest());
+  }
+
+ private:
+  // Little-endian, whatever the host.
+  void Word(std::uint64_t v) {
+    char bytes[8];
+    for (int i = 0; i < 8; ++i) bytes[i] = static_cast<char>((v >> (8 * i)) & 0xffU);
+    fnv_.Update(std::string_view(bytes, 8));
+  }
+  Fnv1a64 fnv_;
+  std::uint64_t rows_ = 0;
+};
+
+// ---- small sqlite helpers -----------------------------------------------------------------------
+
+std::vector<Diagnostic> Errors(const std::string& file, const std::string& rule,
+                               const std::string& key = "") {
+  return {Diagnostic{file, 0, 0, key, rule}};
+}
+
+// "" on success, else SQLite's message.
+std::string Exec(sqlite3* db, const char* sql) {
+  char* message = nullptr;
+  const int rc = sqlite3_exec(db, sql, nullptr, nullptr, &message);
+  if (rc == SQLITE_OK) return "";
+  std::string out = message != nullptr ? message : sqlite3_errmsg(db);
+  sqlite3_free(message);
+  return out;
+}
+
+class Statement {
+ public:
+  Statement(sqlite3* db, const std::string& sql) : db_(db) {
+    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt_, nullptr) != SQLITE_OK) {
+      error_ = sqlite3_errmsg(db);
+    }
+  }
+  ~Statement() { sqlite3_finalize(stmt_); }
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+  bool ok() const { return stmt_ != nullptr; }
+  const std::string& error() const { return error_; }
+  sqlite3_stmt* get() const { return stmt_; }
+  // SQLITE_ROW, SQLITE_DONE or an error (then error() is set).
+  int Step() {
+    const int rc = sqlite3_step(stmt_);
+    if (rc != SQLITE_ROW && rc != SQLITE_DONE) error_ = sqlite3_errmsg(db_);
+    return rc;
+  }
+
+ private:
+  sqlite3* db_;
+  sqlite3_stmt* stmt_ = nullptr;
+  std::string error_;
+};
+
+bool QueryInt(sqlite3* db, const char* sql, std::int64_t* out, std::string* error) {
+  Statement s(db, sql);
+  if (!s.ok()) {
+    *error = s.error();
+    return false;
+  }
+  if (s.Step() != SQLITE_ROW) {
+    *error = s.error().empty() ? std::string("no result") : s.error();
+    return false;
+  }
+  *out = sqlite3_column_int64(s.get(), 0);
+  return true;
+}
+
+std::string ColumnText(sqlite3_stmt* s, int i) {
+  const unsigned char* text = sqlite3_column_text(s, i);
+  return text == nullptr ? std::string() : std::string(reinterpret_cast<const char*>(text),
+                                                       static_cast<std::size_t>(sqlite3_column_bytes(s, i)));
+}
+
+std::optional<double> ColumnOptReal(sqlite3_stmt* s, int i) {
+  if (sqlite3_column_type(s, i) == SQLITE_NULL) return std::nullopt;
+  return sqlite3_column_double(s, i);
+}
+
+std::optional<bool> ColumnOptBool(sqlite3_stmt* s, int i) {
+  if (sqlite3_column_type(s, i) == SQLITE_NULL) return std::nullopt;
+  return sqlite3_column_int64(s, i) != 0;
+}
+
+int ColumnInt(sqlite3_stmt* s, int i) { return static_cast<int>(sqlite3_column_int64(s, i)); }
+
+// Row of "SELECT <ColumnList()>" → record; fails only for an outcome name this build does not know.
+Result<FlightRecord> RowToRecord(sqlite3_stmt* s, const std::string& file) {
+  FlightRecord r;
+  int i = 0;
+  r.flight_index = sqlite3_column_int64(s, i++);
+  r.arm = ColumnText(s, i++);
+  r.seed = std::bit_cast<std::uint64_t>(sqlite3_column_int64(s, i++));
+  r.parameters_json = ColumnText(s, i++);
+  r.fault_actuator = ColumnInt(s, i++);
+  r.fault_kind = ColumnText(s, i++);
+  r.t_fault = ColumnOptReal(s, i++);
+  r.fault_lambda = ColumnOptReal(s, i++);
+  r.fault_bias = ColumnOptReal(s, i++);
+  const std::string outcome = ColumnText(s, i++);
+  if (!FlightOutcomeFromName(outcome, &r.outcome)) {
+    return Errors(file, "unknown outcome '" + outcome + "' in flight " +
+                            std::to_string(r.flight_index) + " (" + r.arm + ")", "flight.outcome");
+  }
+  r.message = ColumnText(s, i++);
+  r.flight_time_s = sqlite3_column_double(s, i++);
+  r.detected = sqlite3_column_int64(s, i++) != 0;
+  r.t_alarm = ColumnOptReal(s, i++);
+  r.t_detect = ColumnOptReal(s, i++);
+  r.detection_delay_s = ColumnOptReal(s, i++);
+  r.false_alarm = sqlite3_column_int64(s, i++) != 0;
+  r.false_alarm_count = ColumnInt(s, i++);
+  r.wssr_max_pre_onset = ColumnOptReal(s, i++);
+  r.wssr_max_post_onset = ColumnOptReal(s, i++);
+  r.isolated_actuator = ColumnInt(s, i++);
+  r.t_isolate = ColumnOptReal(s, i++);
+  r.lambda_hat = ColumnOptReal(s, i++);
+  r.bias_hat = ColumnOptReal(s, i++);
+  r.replanned = sqlite3_column_int64(s, i++) != 0;
+  r.replans = ColumnInt(s, i++);
+  r.in_safety_region_at_detection = ColumnOptBool(s, i++);
+  r.reference_reachable = ColumnOptBool(s, i++);
+  r.min_clearance_m = ColumnOptReal(s, i++);
+  r.max_tracking_error_m = ColumnOptReal(s, i++);
+  r.final_position_error_m = ColumnOptReal(s, i++);
+  r.time_saturated_s = sqlite3_column_double(s, i++);
+  r.synthesis_ms = sqlite3_column_double(s, i++);
+  r.wall_ms = sqlite3_column_double(s, i++);
+  SHC_CHECK(i == static_cast<int>(kFlightColumns.size())) << "RowToRecord reads " << i << " columns";
+  return r;
+}
+
+std::string NowUtc() {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char text[32];
+  std::strftime(text, sizeof(text), "%Y-%m-%dT%H:%M:%SZ", &utc);
+  return text;
+}
+
+// The file and its directory (where SQLite puts -wal and -shm) are writable.
+bool Writable(const std::string& path) {
+  const fs::path dir = fs::path(path).parent_path();
+  return ::access(path.c_str(), W_OK) == 0 && ::access(dir.empty() ? "." : dir.c_str(), W_OK) == 0;
+}
+
+void RemoveDatabaseFiles(const std::string& path) {
+  std::error_code ec;
+  for (const char* suffix : {"", "-wal", "-shm", "-journal"}) fs::remove(path + suffix, ec);
+}
+
+// The schema and the campaign row, in one transaction. "" on success.
+std::string CreateSchema(sqlite3* db, const CampaignInfo& c) {
+  std::string error = Exec(db, "BEGIN IMMEDIATE");
+  if (!error.empty()) return error;
+  error = Exec(db, ResultsSchemaSql());
+  if (error.empty()) {
+    Statement s(db,
+                "INSERT INTO campaign (id, name, spec_text, spec_hash, seed, engine_version, "
+                "git_sha, model_hash, lnn_hash, created_at, planned_flights, arms) "
+                "VALUES (1, ?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)");
+    if (!s.ok()) {
+      error = s.error();
+    } else {
+      const std::string created_at = c.created_at.empty() ? NowUtc() : c.created_at;
+      const std::string arms = nlohmann::json(c.arms).dump();
+      const std::string* texts[] = {&c.name, &c.spec_text, &c.spec_hash};
+      for (int k = 0; k < 3; ++k) sqlite3_bind_text(s.get(), k + 1, texts[k]->c_str(), -1, SQLITE_TRANSIENT);
+      sqlite3_bind_int64(s.get(), 4, std::bit_cast<std::int64_t>(c.seed));
+      const std::string* more[] = {&c.engine_version, &c.git_sha, &c.model_hash, &c.lnn_hash, &created_at};
+      for (int k = 0; k < 5; ++k) sqlite3_bind_text(s.get(), k + 5, more[k]->c_str(), -1, SQLITE_TRANSIENT);
+      sqlite3_bind_int64(s.get(), 10, c.planned_flights);
+      sqlite3_bind_text(s.get(), 11, arms.c_str(), -1, SQLITE_TRANSIENT);
+      if (s.Step() != SQLITE_DONE) error = s.error();
+    }
+  }
+  if (!error.empty()) {
+    Exec(db, "ROLLBACK");
+    return error;
+  }
+  return Exec(db, "COMMIT");
+}
+
+Result<std::string> HashDatabase(sqlite3* db, const std::string& file) {
+  std::string columns;
+  for (std::size_t i = 0; i < kHashedColumns; ++i) columns += (i == 0 ? "" : ", ") + std::string(kFlightColumns[i]);
+  Statement s(db, "SELECT " + columns + " FROM flight ORDER BY flight_index, arm");
+  if (!s.ok()) return Errors(file, s.error());
+  RowHasher hasher;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) {
+    for (int i = 0; i < static_cast<int>(kHashedColumns); ++i) {
+      switch (sqlite3_column_type(s.get(), i)) {
+        case SQLITE_NULL: hasher.Null(); break;
+        case SQLITE_INTEGER: hasher.Integer(sqlite3_column_int64(s.get(), i)); break;
+        case SQLITE_FLOAT: hasher.Real(sqlite3_column_double(s.get(), i)); break;
+        case SQLITE_TEXT: hasher.Text(ColumnText(s.get(), i)); break;
+        default: {
+          const void* blob = sqlite3_column_blob(s.get(), i);
+          const int size = sqlite3_column_bytes(s.get(), i);
+          hasher.Blob(std::string_view(static_cast<const char*>(blob), static_cast<std::size_t>(size)));
+        }
+      }
+    }
+    hasher.EndRow();
+  }
+  if (rc != SQLITE_DONE) return Errors(file, s.error());
+  return hasher.Finish();
+}
+
+}  // namespace
+
+const char* ResultsSchemaSql() { return internal::kResultsSchemaSql; }
+
+std::vector<Diagnostic> CompareCampaigns(const CampaignInfo& a, const std::string& file_a,
+                                         const CampaignInfo& b, const std::string& file_b) {
+  std::vector<Diagnostic> out;
+  auto compare = [&](const char* key, const std::string& va, const std::string& vb) {
+    if (va != vb) {
+      out.push_back(Diagnostic{file_b, 0, 0, std::string("campaign.") + key,
+                               "differs from " + file_a + " ('" + vb + "' vs '" + va +
+                                   "'): not the same campaign"});
+    }
+  };
+  compare("spec_hash", a.spec_hash, b.spec_hash);
+  compare("seed", std::to_string(a.seed), std::to_string(b.seed));
+  compare("model_hash", a.model_hash, b.model_hash);
+  compare("lnn_hash", a.lnn_hash, b.lnn_hash);
+  compare("engine_version", a.engine_version, b.engine_version);
+  return out;
+}
+
+// ---- MemorySink ---------------------------------------------------------------------------------
+
+Status MemorySink::Write(const FlightRecord& record) {
+  FlightKey key{record.flight_index, record.arm};
+  if (committed_.count(key) != 0 || staged_.count(key) != 0) {
+    return Errors("", "flight " + std::to_string(key.flight_index) + " (" + key.arm + ") is already stored");
+  }
+  staged_.emplace(std::move(key), record);
+  return Done{};
+}
+
+Status MemorySink::Commit() {
+  if (staged_.empty()) return Done{};
+  committed_.merge(staged_);
+  staged_.clear();
+  ++commits_;
+  return Done{};
+}
+
+Result<std::set<FlightKey>> MemorySink::CommittedFlights() {
+  SHC_CHECK(staged_.empty()) << "CommittedFlights with " << staged_.size() << " rows staged";
+  std::set<FlightKey> keys;
+  for (const auto& [key, record] : committed_) keys.insert(key);
+  return keys;
+}
+
+// ---- SqliteStore --------------------------------------------------------------------------------
+
+SqliteStore::SqliteStore(std::string path, sqlite3* db, StoreOptions options)
+    : path_(std::move(path)), db_(db), options_(options) {}
+
+SqliteStore::~SqliteStore() {
+  if (in_transaction_) Exec(db_, "ROLLBACK");
+  sqlite3_finalize(insert_);
+  sqlite3_close(db_);
+}
+
+Diagnostic SqliteStore::Error(const std::string& what) const { return Diagnostic{path_, 0, 0, "", what}; }
+
+Result<std::unique_ptr<SqliteStore>> SqliteStore::Create(const std::string& path,
+                                                         const CampaignInfo& campaign,
+                                                         const StoreOptions& options) {
+  SHC_CHECK(!options.read_only) << "Create needs write access";
+  std::error_code ec;
+  if (fs::exists(path, ec)) return Errors(path, "already exists: a results database is never overwritten");
+  sqlite3* db = nullptr;
+  const int rc = sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr);
+  std::unique_ptr<SqliteStore> store(new SqliteStore(path, db, options));
+  auto fail = [&](const std::string& what) -> Result<std::unique_ptr<SqliteStore>> {
+    store.reset();
+    RemoveDatabaseFiles(path);
+    return Errors(path, "cannot create the results database: " + what);
+  };
+  if (rc != SQLITE_OK) return fail(db != nullptr ? sqlite3_errmsg(db) : "out of memory");
+  sqlite3_busy_timeout(db, options.busy_timeout_ms);
+  // WAL cannot be entered inside a transaction; a crash before the schema commits leaves a file
+  // without the shc application id, which Open refuses as "not an shc results database".
+  std::string error = Exec(db, "PRAGMA journal_mode = WAL");
+  if (error.empty()) error = Exec(db, options.synchronous_full ? "PRAGMA synchronous = FULL" : "PRAGMA synchronous = NORMAL");
+  if (error.empty()) error = Exec(db, "PRAGMA foreign_keys = ON");
+  if (error.empty()) error = CreateSchema(db, campaign);
+  if (!error.empty()) return fail(error);
+  Status loaded = store->LoadCampaign();
+  if (!loaded.ok()) return fail(FormatDiagnostics(loaded.errors()));
+  Status prepared = store->Prepare();
+  if (!prepared.ok()) return fail(FormatDiagnostics(prepared.errors()));
+  return store;
+}
+
+Result<std::unique_ptr<SqliteStore>> SqliteStore::Open(const std::string& path, const StoreOptions& options) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return Errors(path, "no such file");
+  if (fs::is_directory(path, ec)) return Errors(path, "is a directory, not a results database");
+  sqlite3* db = nullptr;
+  // A read-only store still opens a writable file read-write, with query_only set: a read-only
+  // connection to a WAL database cannot remove the -wal and -shm files when it closes.
+  const int flags = options.read_only && !Writable(path) ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE;
+  const int rc = sqlite3_open_v2(path.c_str(), &db, flags, nullptr);
+  std::unique_ptr<SqliteStore> store(new SqliteStore(path, db, options));
+  if (rc != SQLITE_OK) {
+    return Errors(path, std::string("cannot open: ") + (db != nullptr ? sqlite3_errmsg(db) : "out of memory"));
+  }
+  sqlite3_busy_timeout(db, options.busy_timeout_ms);
+  if (options.read_only) Exec(db, "PRAGMA query_only = ON");
+
+  // Identity before anything that could write to a file that is not ours.
+  std::int64_t application_id = 0;
+  std::string error;
+  if (!QueryInt(db, "PRAGMA application_id", &application_id, &error)) {
+    return Errors(path, "not an shc results database (" + error + ")");
+  }
+  if (application_id != kApplicationId) {
+    return Errors(path, "not an shc results database (application_id " + std::to_string(application_id) +
+                            ", expected " + std::to_string(kApplicationId) + ")");
+  }
+  std::int64_t version = 0;
+  if (!QueryInt(db, "PRAGMA user_version", &version, &error)) return Errors(path, "cannot read the schema version: " + error);
+  if (version > kSchemaVersion) {
+    return Errors(path, "schema version " + std::to_string(version) + " is newer than this shc reads (" +
+                            std::to_string(kSchemaVersion) + "); use the shc that wrote it or a newer one",
+                  "user_version");
+  }
+  if (version != kSchemaVersion) {
+    return Errors(path, "unknown schema version " + std::to_string(version) + " (this shc reads version " +
+                            std::to_string(kSchemaVersion) + ")",
+                  "user_version");
+  }
+  if (!options.read_only) {
+    error = Exec(db, "PRAGMA journal_mode = WAL");
+    if (error.empty()) error = Exec(db, options.synchronous_full ? "PRAGMA synchronous = FULL" : "PRAGMA synchronous = NORMAL");
+    if (error.empty()) error = Exec(db, "PRAGMA foreign_keys = ON");
+    if (!error.empty()) return Errors(path, "cannot configure the database: " + error);
+  }
+  Status loaded = store->LoadCampaign();
+  if (!loaded.ok()) return loaded.errors();
+  if (!options.read_only) {
+    Status prepared = store->Prepare();
+    if (!prepared.ok()) return prepared.errors();
+  }
+  return store;
+}
+
+Status SqliteStore::LoadCampaign() {
+  Statement s(db_,
+              "SELECT id, name, spec_text, spec_hash, seed, engine_version, git_sha, model_hash, "
+              "lnn_hash, created_at, planned_flights, arms FROM campaign");
+  if (!s.ok()) return std::vector<Diagnostic>{Error("cannot read the campaign row: " + s.error())};
+  int rows = 0;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) {
+    ++rows;
+    sqlite3_stmt* q = s.get();
+    campaign_id_ = sqlite3_column_int64(q, 0);
+    campaign_.name = ColumnText(q, 1);
+    campaign_.spec_text = ColumnText(q, 2);
+    campaign_.spec_hash = ColumnText(q, 3);
+    campaign_.seed = std::bit_cast<std::uint64_t>(sqlite3_column_int64(q, 4));
+    campaign_.engine_version = ColumnText(q, 5);
+    campaign_.git_sha = ColumnText(q, 6);
+    campaign_.model_hash = ColumnText(q, 7);
+    campaign_.lnn_hash = ColumnText(q, 8);
+    campaign_.created_at = ColumnText(q, 9);
+    campaign_.planned_flights = sqlite3_column_int64(q, 10);
+    const nlohmann::json arms = nlohmann::json::parse(ColumnText(q, 11), nullptr, false);
+    campaign_.arms.clear();
+    bool arms_ok = arms.is_array();
+    if (arms_ok) {
+      for (const auto& a : arms) {
+        if (!a.is_string()) arms_ok = false;
+        else campaign_.arms.push_back(a.get<std::string>());
+      }
+    }
+    if (!arms_ok) return std::vector<Diagnostic>{Diagnostic{path_, 0, 0, "campaign.arms", "must be a JSON array of names"}};
+  }
+  if (rc != SQLITE_DONE) return std::vector<Diagnostic>{Error("cannot read the campaign row: " + s.error())};
+  if (rows != 1) {
+    return std::vector<Diagnostic>{Diagnostic{path_, 0, 0, "campaign",
+                                              "must hold exactly one row (has " + std::to_string(rows) + ")"}};
+  }
+  return Done{};
+}
+
+Status SqliteStore::Prepare() {
+  std::string placeholders = "?1";
+  for (std::size_t i = 1; i <= kFlightColumns.size(); ++i) placeholders += ", ?" + std::to_string(i + 1);
+  const std::string sql = "INSERT INTO flight (campaign_id, " + ColumnList() + ") VALUES (" + placeholders + ")";
+  if (sqlite3_prepare_v3(db_, sql.c_str(), -1, SQLITE_PREPARE_PERSISTENT, &insert_, nullptr) != SQLITE_OK) {
+    return std::vector<Diagnostic>{Error(std::string("cannot prepare the flight insert: ") + sqlite3_errmsg(db_))};
+  }
+  return Done{};
+}
+
+Status SqliteStore::Write(const FlightRecord& record) {
+  SHC_CHECK(!options_.read_only) << "Write on a read-only store " << path_;
+  const std::string row = "flight " + std::to_string(record.flight_index) + " (" + record.arm + ")";
+  for (const auto& [name, v] : {std::pair{"flight_time_s", record.flight_time_s},
+                                std::pair{"time_saturated_s", record.time_saturated_s},
+                                std::pair{"synthesis_ms", record.synthesis_ms},
+                                std::pair{"wall_ms", record.wall_ms}}) {
+    if (std::isnan(v)) return std::vector<Diagnostic>{Diagnostic{path_, 0, 0, std::string("flight.") + name, row + ": is NaN"}};
+  }
+  if (!in_transaction_) {
+    const std::string error = Exec(db_, "BEGIN IMMEDIATE");
+    if (!error.empty()) return std::vector<Diagnostic>{Error("cannot begin a batch: " + error)};
+    in_transaction_ = true;
+  }
+  const FlightValues values = ToValues(record);
+  sqlite3_bind_int64(insert_, 1, campaign_id_);
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    const int index = static_cast<int>(i) + 2;
+    const Value& v = values[i];
+    if (std::holds_alternative<std::monostate>(v)) sqlite3_bind_null(insert_, index);
+    else if (const auto* n = std::get_if<std::int64_t>(&v)) sqlite3_bind_int64(insert_, index, *n);
+    else if (const auto* d = std::get_if<double>(&v)) sqlite3_bind_double(insert_, index, *d);
+    else {
+      const std::string& t = std::get<std::string>(v);
+      sqlite3_bind_text(insert_, index, t.data(), static_cast<int>(t.size()), SQLITE_STATIC);
+    }
+  }
+  const int rc = sqlite3_step(insert_);
+  const int extended = sqlite3_extended_errcode(db_);
+  const std::string message = sqlite3_errmsg(db_);
+  sqlite3_reset(insert_);
+  sqlite3_clear_bindings(insert_);
+  if (rc == SQLITE_DONE) return Done{};
+  if (extended == SQLITE_CONSTRAINT_PRIMARYKEY) {
+    return std::vector<Diagnostic>{Error(row + " is already stored")};
+  }
+  return std::vector<Diagnostic>{Error("cannot store " + row + ": " + message)};
+}
+
+Status SqliteStore::Commit() {
+  if (!in_transaction_) return Done{};
+  const std::string error = Exec(db_, "COMMIT");
+  if (!error.empty()) return std::vector<Diagnostic>{Error("cannot commit the batch: " + error)};
+  in_transaction_ = false;
+  return Done{};
+}
+
+Result<std::set<FlightKey>> SqliteStore::CommittedFlights() {
+  SHC_CHECK(!in_transaction_) << "CommittedFlights during an open batch of " << path_;
+  Statement s(db_, "SELECT flight_index, arm FROM flight");
+  if (!s.ok()) return std::vector<Diagnostic>{Error(s.error())};
+  std::set<FlightKey> keys;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) keys.insert(FlightKey{sqlite3_column_int64(s.get(), 0), ColumnText(s.get(), 1)});
+  if (rc != SQLITE_DONE) return std::vector<Diagnostic>{Error(s.error())};
+  return keys;
+}
+
+Result<std::vector<FlightRecord>> SqliteStore::ReadFlights() {
+  Statement s(db_, "SELECT " + ColumnList() + " FROM flight ORDER BY flight_index, arm");
+  if (!s.ok()) return std::vector<Diagnostic>{Error(s.error())};
+  std::vector<FlightRecord> out;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) {
+    Result<FlightRecord> r = RowToRecord(s.get(), path_);
+    if (!r.ok()) return r.errors();
+    out.push_back(std::move(r).value());
+  }
+  if (rc != SQLITE_DONE) return std::vector<Diagnostic>{Error(s.error())};
+  return out;
+}
+
+Result<std::optional<FlightRecord>> SqliteStore::ReadFlight(std::int64_t flight_index, const std::string& arm) {
+  Statement s(db_, "SELECT " + ColumnList() + " FROM flight WHERE flight_index = ?1 AND arm = ?2");
+  if (!s.ok()) return std::vector<Diagnostic>{Error(s.error())};
+  sqlite3_bind_int64(s.get(), 1, flight_index);
+  sqlite3_bind_text(s.get(), 2, arm.c_str(), -1, SQLITE_TRANSIENT);
+  const int rc = s.Step();
+  if (rc == SQLITE_DONE) return std::optional<FlightRecord>{};
+  if (rc != SQLITE_ROW) return std::vector<Diagnostic>{Error(s.error())};
+  Result<FlightRecord> r = RowToRecord(s.get(), path_);
+  if (!r.ok()) return r.errors();
+  return std::optional<FlightRecord>(std::move(r).value());
+}
+
+Result<std::string> SqliteStore::ContentHash() { return HashDatabase(db_, path_); }
+
+// ---- content hash -------------------------------------------------------------------------------
+
+Result<std::string> ContentHash(const std::string& path) {
+  StoreOptions options;
+  options.read_only = true;
+  Result<std::unique_ptr<SqliteStore>> store = SqliteStore::Open(path, options);
+  if (!store.ok()) return store.errors();
+  return store.value()->ContentHash();
+}
+
+std::string ContentHashOfRecords(std::vector<FlightRecord> records) {
+  std::sort(records.begin(), records.end(), [](const FlightRecord& a, const FlightRecord& b) {
+    return FlightKey{a.flight_index, a.arm} < FlightKey{b.flight_index, b.arm};
+  });
+  RowHasher hasher;
+  for (const FlightRecord& r : records) {
+    const FlightValues values = ToValues(r);
+    for (std::size_t i = 0; i < kHashedColumns; ++i) {
+      const Value& v = values[i];
+      if (std::holds_alternative<std::monostate>(v)) hasher.Null();
+      else if (const auto* n = std::get_if<std::int64_t>(&v)) hasher.Integer(*n);
+      else if (const auto* d = std::get_if<double>(&v)) hasher.Real(*d);
+      else hasher.Text(std::get<std::string>(v));
+    }
+    hasher.EndRow();
+  }
+  return hasher.Finish();
+}
+
+// ---- merge --------------------------------------------------------------------------------------
+
+namespace {
+
+// Copies one attached input ("src") into main, or only records duplicates if `copy` is false.
+// Appends a diagnostic per duplicate (up to kMaxListed per input).
+std::string MergeOne(sqlite3* db, std::int64_t campaign_id, int file_no,
+                     const std::vector<std::string>& inputs, bool copy, std::vector<Diagnostic>* errors) {
+  // Enough duplicate keys to see the pattern; the count says the rest.
+  constexpr int kMaxListed = 5;
+  const std::string& file = inputs[static_cast<std::size_t>(file_no)];
+  std::string error = Exec(db, "BEGIN IMMEDIATE");
+  if (!error.empty()) return error;
+  {
+    Statement dup(db,
+                  "SELECT s.flight_index, s.arm, o.file_no FROM src.flight AS s JOIN temp.origin AS o "
+                  "ON o.flight_index = s.flight_index AND o.arm = s.arm ORDER BY s.flight_index, s.arm");
+    if (!dup.ok()) error = dup.error();
+    int listed = 0, total = 0, rc;
+    while (error.empty() && (rc = dup.Step()) == SQLITE_ROW) {
+      ++total;
+      if (listed < kMaxListed) {
+        ++listed;
+        const auto other = static_cast<std::size_t>(sqlite3_column_int64(dup.get(), 2));
+        errors->push_back(Diagnostic{file, 0, 0, "flight",
+                                     "flight " + std::to_string(sqlite3_column_int64(dup.get(), 0)) + " (" +
+                                         ColumnText(dup.get(), 1) + ") is also in " + inputs[other] +
+                                         ": merge refuses duplicate flights"});
+      }
+    }
+    if (error.empty() && !dup.error().empty()) error = dup.error();
+    if (total > listed) {
+      errors->push_back(Diagnostic{file, 0, 0, "flight",
+                                   "... and " + std::to_string(total - listed) + " more duplicate flights"});
+    }
+    if (total > 0) copy = false;
+  }
+  if (error.empty()) {
+    Statement origin(db, "INSERT OR IGNORE INTO temp.origin SELECT flight_index, arm, ?1 FROM src.flight");
+    if (!origin.ok()) error = origin.error();
+    else {
+      sqlite3_bind_int(origin.get(), 1, file_no);
+      if (origin.Step() != SQLITE_DONE) error = origin.error();
+    }
+  }
+  if (error.empty() && copy) {
+    Statement flights(db, "INSERT INTO main.flight (campaign_id, " + ColumnList() + ") SELECT ?1, " +
+                              ColumnList() + " FROM src.flight");
+    if (!flights.ok()) error = flights.error();
+    else {
+      sqlite3_bind_int64(flights.get(), 1, campaign_id);
+      if (flights.Step() != SQLITE_DONE) error = flights.error();
+    }
+    for (const char* sql : {"INSERT INTO main.trace (flight_index, arm, signal, t_s, value) "
+                            "SELECT flight_index, arm, signal, t_s, value FROM src.trace",
+                            "INSERT OR IGNORE INTO main.synthesis SELECT * FROM src.synthesis",
+                            "INSERT OR IGNORE INTO main.lnn_model SELECT * FROM src.lnn_model"}) {
+      if (error.empty()) error = Exec(db, sql);
+    }
+  }
+  if (!error.empty()) {
+    Exec(db, "ROLLBACK");
+    return error;
+  }
+  return Exec(db, "COMMIT");
+}
+
+}  // namespace
+
+Result<MergeSummary> Merge(const std::vector<std::string>& inputs, const std::string& output) {
+  std::vector<Diagnostic> errors;
+  std::error_code ec;
+  if (inputs.empty()) errors.push_back(Diagnostic{"", 0, 0, "inputs", "at least one input database is required"});
+  if (output.empty()) errors.push_back(Diagnostic{"", 0, 0, "-o", "an output path is required"});
+  else if (fs::exists(output, ec)) {
+    errors.push_back(Diagnostic{output, 0, 0, "-o", "already exists: merge never overwrites (remove it first)"});
+  }
+  std::vector<CampaignInfo> campaigns(inputs.size());
+  std::vector<bool> opened(inputs.size(), false);
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (inputs[i] == inputs[j] || fs::equivalent(inputs[i], inputs[j], ec)) {
+        errors.push_back(Diagnostic{inputs[i], 0, 0, "inputs", "is given twice (also as " + inputs[j] + ")"});
+      }
+    }
+    StoreOptions options;
+    options.read_only = true;
+    Result<std::unique_ptr<SqliteStore>> store = SqliteStore::Open(inputs[i], options);
+    if (!store.ok()) {
+      errors.insert(errors.end(), store.errors().begin(), store.errors().end());
+      continue;
+    }
+    campaigns[i] = store.value()->campaign();
+    opened[i] = true;
+  }
+  for (std::size_t i = 1; i < inputs.size(); ++i) {
+    if (!opened[0] || !opened[i]) continue;
+    const std::vector<Diagnostic> d = CompareCampaigns(campaigns[0], inputs[0], campaigns[i], inputs[i]);
+    errors.insert(errors.end(), d.begin(), d.end());
+  }
+  if (!errors.empty()) return errors;
+
+  const std::string tmp = output + ".merge-tmp-" + std::to_string(::getpid());
+  RemoveDatabaseFiles(tmp);
+  sqlite3* db = nullptr;
+  auto fail = [&](const std::string& what) -> Result<MergeSummary> {
+    sqlite3_close(db);
+    RemoveDatabaseFiles(tmp);
+    if (!what.empty()) errors.push_back(Diagnostic{output, 0, 0, "", "merge failed: " + what});
+    return errors;
+  };
+  if (sqlite3_open_v2(tmp.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) != SQLITE_OK) {
+    return fail(db != nullptr ? sqlite3_errmsg(db) : "out of memory");
+  }
+  std::string error = CreateSchema(db, campaigns[0]);
+  if (error.empty()) error = Exec(db, "CREATE TEMP TABLE origin (flight_index INTEGER, arm TEXT, file_no INTEGER, "
+                                      "PRIMARY KEY (flight_index, arm))");
+  std::int64_t campaign_id = 0;
+  if (error.empty()) QueryInt(db, "SELECT id FROM campaign", &campaign_id, &error);
+  for (std::size_t i = 0; i < inputs.size() && error.empty(); ++i) {
+    Statement attach(db, "ATTACH DATABASE ?1 AS src");
+    if (!attach.ok()) {
+      error = attach.error();
+      break;
+    }
+    sqlite3_bind_text(attach.get(), 1, inputs[i].c_str(), -1, SQLITE_TRANSIENT);
+    if (attach.Step() != SQLITE_DONE) {
+      error = inputs[i] + ": cannot attach: " + attach.error();
+      break;
+    }
+    error = MergeOne(db, campaign_id, static_cast<int>(i), inputs, errors.empty(), &errors);
+    const std::string detach = Exec(db, "DETACH DATABASE src");
+    if (error.empty()) error = detach;
+  }
+  if (!error.empty() || !errors.empty()) return fail(error);
+
+  Result<std::string> hash = HashDatabase(db, output);
+  if (!hash.ok()) {
+    errors = hash.errors();
+    return fail("");
+  }
+  std::int64_t flights = 0;
+  if (!QueryInt(db, "SELECT COUNT(*) FROM flight", &flights, &error)) return fail(error);
+  if (sqlite3_close(db) != SQLITE_OK) return fail("cannot close the temporary database");
+  db = nullptr;
+  fs::rename(tmp, output, ec);
+  if (ec) return fail("cannot rename " + tmp + " to the output: " + ec.message());
+  RemoveDatabaseFiles(tmp);  // a rollback journal is deleted on commit; nothing should remain
+  MergeSummary summary;
+  summary.inputs = static_cast<int>(inputs.size());
+  summary.flights = flights;
+  summary.content_hash = hash.value();
+  return summary;
+}
+
+}  // namespace shc::campaign
