@@ -65,5 +65,6 @@ nlohmann::json MatrixToJson(const M& m) {
 void RegisterModelCommands(CLI::App& app);
 void RegisterReportCommands(CLI::App& app);  // report
 void RegisterSynthCommands(CLI::App& app);  // synth
+void RegisterCampaignStoreCommands(CLI::App& app);  // campaign hash | merge
 
 }  // namespace shc::cli

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
                                         shc::kGitRevision + ")");
   RegisterModelCommands(app);
   RegisterReportCommands(app);
+  RegisterCampaignStoreCommands(app);
   RegisterSynthCommands(app);
 
   try {
