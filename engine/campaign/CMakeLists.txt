@@ -2,11 +2,12 @@ shc_add_library(campaign
   SOURCES
     dispersion.cc
     design.cc
-    spec.cc
-    record_json.cc
     store.cc
     batch_writer.cc
-  DEPS shc::common Boost::boost shc::shc shc::io SQLite::SQLite3 Threads::Threads
+    spec.cc
+    runner.cc
+    record_json.cc
+  DEPS shc::common Boost::boost shc::shc SQLite::SQLite3 Threads::Threads shc::io TBB::tbb
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 # schemas/results.sql is the one source of the results schema: embedded verbatim into the library.

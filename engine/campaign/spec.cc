@@ -576,6 +576,7 @@ Json ResolvedJson(const CampaignSpec& s) {
               {"lambda_grid", s.fdd.lambda_grid}};
   Json traces = {{"policy", ToString(s.traces.policy)}, {"first", s.traces.first}, {"every", s.traces.every}};
   return Json{{"campaign", campaign},
+              {"controller", {{"mode", ToString(s.controller_mode)}}},
               {"scene", scene},
               {"fault", fault},
               {"fdd", fdd},
@@ -585,6 +586,14 @@ Json ResolvedJson(const CampaignSpec& s) {
                {{"max_attitude_rad", s.max_attitude_rad}, {"max_path_deviation_m", s.max_path_deviation_m}}},
               {"traces", traces}};
 }
+
+// ---- controller mode ---
+
+}  // namespace
+
+const char* ToString(ControllerMode mode) { return mode == ControllerMode::kLqr ? "lqr" : "lmi"; }
+
+namespace {
 
 // ---- sampling --------------------------------------------------------------------------------
 
@@ -720,6 +729,13 @@ Result<CampaignSpec> ParseCampaignSpec(const std::string& text, const std::strin
     Reader r(*t, file, "envelope.", &errors);
     r.Number("max_attitude_rad", &spec.max_attitude_rad, Bounds{1e-3, 3.2});
     r.Number("max_path_deviation_m", &spec.max_path_deviation_m, Bounds{1e-3, kMaxSceneExtentM});
+    r.Finish();
+  }
+  if (const toml::table* t = top.Section("controller")) {
+    Reader r(*t, file, "controller.", &errors);
+    std::string mode = "lmi";
+    r.String("mode", &mode, false, {"lmi", "lqr"});
+    spec.controller_mode = mode == "lqr" ? ControllerMode::kLqr : ControllerMode::kLmi;
     r.Finish();
   }
   if (const toml::table* t = top.Section("traces")) {

@@ -67,6 +67,13 @@ struct FddSpec {
   double lambda_grid = 0.05;              ///< λ̂ rounded down to this grid for the design
 };
 
+/// How flights are controlled ([controller] mode).
+///  lmi: the chapter's method: anti-windup designs of Theorems 2/3 from the controller library
+///       and ISBP references (shc::UseControllerLibrary);
+///  lqr: plain DARE gains of the extended system with references every reference_spacing_m.
+enum class ControllerMode { kLmi, kLqr };
+const char* ToString(ControllerMode mode);
+
 struct CampaignSpec {
   // ---- provenance ----
   std::string file;          ///< path the spec was read from
@@ -91,6 +98,7 @@ struct CampaignSpec {
   double max_attitude_rad = 1.0;                 ///< lost_control envelope
   double max_path_deviation_m = 15.0;
   TraceSpec traces;
+  ControllerMode controller_mode = ControllerMode::kLmi;
   /// Diagnoser configuration with the [fdd] overrides applied: on DiagnoserOptions{} after
   /// LoadCampaignSpec, on the model's fdd::DefaultDiagnoserOptions after LoadCampaign.
   fdd::DiagnoserOptions fdd_options;

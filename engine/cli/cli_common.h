@@ -66,5 +66,6 @@ void RegisterModelCommands(CLI::App& app);
 void RegisterReportCommands(CLI::App& app);  // report
 void RegisterSynthCommands(CLI::App& app);  // synth
 void RegisterCampaignStoreCommands(CLI::App& app);  // campaign hash | merge
+void RegisterCampaignCommands(CLI::App& app);       // campaign check | run, fly, replay
 
 }  // namespace shc::cli

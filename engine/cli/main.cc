@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   RegisterModelCommands(app);
   RegisterReportCommands(app);
   RegisterCampaignStoreCommands(app);
+  RegisterCampaignCommands(app);
   RegisterSynthCommands(app);
 
   try {

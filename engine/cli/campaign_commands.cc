@@ -1,0 +1,508 @@
+// shc campaign check | shc campaign run | shc fly | shc replay
+//
+// Exit codes (DESIGN §1): 0 success; 2 bad input (spec, options, database of another campaign),
+// nothing written; 1 internal failure, including a campaign that finished with `error` rows (the
+// database is complete and lists them); 130 when Ctrl-C (SIGINT) or SIGTERM stopped `campaign
+// run`: the open batch was committed and `--resume` finishes the campaign. `shc replay` exits 0
+// when the re-flown flight matches its row bit for bit and 1 when it does not.
+
+#include <chrono>
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdlib>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/campaign/record_json.h"
+#include "engine/campaign/runner.h"
+#include "engine/campaign/spec.h"
+#include "engine/campaign/store.h"
+#include "engine/cli/cli_common.h"
+#include "engine/control/controller_library.h"
+#include "engine/control/helicopter_synthesis.h"
+#include "engine/common/version.h"
+
+namespace shc::cli {
+namespace {
+
+constexpr int kExitInterrupted = 130;  // 128 + SIGINT, the shell's convention
+
+std::atomic<bool> g_stop{false};
+extern "C" void OnStopSignal(int) { g_stop.store(true); }
+
+CLI::App* GetOrAddCampaignCommand(CLI::App& app) {
+  const std::vector<CLI::App*> found =
+      app.get_subcommands([](CLI::App* sub) { return sub->get_name() == "campaign"; });
+  if (!found.empty()) return found.front();
+  CLI::App* campaign = app.add_subcommand("campaign", "Run, check, hash and merge fault campaigns");
+  campaign->require_subcommand(1);
+  return campaign;
+}
+
+campaign::Campaign LoadOrThrow(const std::string& path) {
+  Result<campaign::Campaign> c = campaign::LoadCampaign(path);
+  if (!c.ok()) throw InputError(c.errors());
+  return std::move(c).value();
+}
+
+FlightContext ContextOrThrow(const campaign::Campaign& c) {
+  FlightContext context = MakeFlightContext(c.params, c.lnn);
+  if (!context.trim.converged) {
+    throw std::runtime_error("hover trim of model '" + c.model_name + "' did not converge");
+  }
+  if (c.spec.controller_mode == campaign::ControllerMode::kLmi) {
+    // One library per process, shared by every flight (thread-safe; solves are serialised by
+    // the CSDP lock). The CLI owns the clock: numerical modules read none.
+    control::LibraryOptions options;
+    options.clock_ms = [] {
+      return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    };
+    UseControllerLibrary(&context, std::make_shared<control::ControllerLibrary>(
+                                       control::MakeHoverDesignBasis(c.params), options));
+  }
+  return context;
+}
+
+Arm ArmOrThrow(const std::string& name, const campaign::CampaignSpec& spec) {
+  if (name.empty()) return spec.arms.front();
+  Arm arm;
+  if (!ArmFromName(name, &arm)) {
+    throw InputError("--arm", "must be one of shc, reconfig_only, no_ftc, oracle_fdd (got '" + name + "')");
+  }
+  return arm;
+}
+
+campaign::CampaignInfo InfoOf(const campaign::Campaign& c) {
+  campaign::CampaignInfo info;
+  info.name = c.spec.name;
+  info.spec_text = c.spec.text;
+  info.spec_hash = c.spec_hash;
+  info.seed = c.spec.seed;
+  info.engine_version = kEngineVersion;
+  info.git_sha = kGitRevision;
+  info.model_hash = c.model_hash;
+  info.lnn_hash = c.lnn_hash;
+  info.planned_flights = c.spec.flights;
+  for (Arm a : c.spec.arms) info.arms.push_back(ArmName(a));
+  return info;
+}
+
+std::string FormatDuration(double s) {
+  char buffer[32];
+  if (!(s >= 0.0) || s > 1e7) return "?";
+  const long total = static_cast<long>(s + 0.5);
+  if (total >= 3600) {
+    std::snprintf(buffer, sizeof buffer, "%ldh%02ldm", total / 3600, (total / 60) % 60);
+  } else {
+    std::snprintf(buffer, sizeof buffer, "%ldm%02lds", total / 60, total % 60);
+  }
+  return buffer;
+}
+
+// ---- campaign check ----------------------------------------------------------------------------
+
+struct CheckOptions {
+  std::string spec;
+};
+
+void RunCheck(const CheckOptions& o) {
+  const campaign::Campaign c = LoadOrThrow(o.spec);
+  const campaign::DesignDims dims = campaign::DimsOf(c.spec);
+  nlohmann::json j;
+  j["resolved"] = nlohmann::json::parse(campaign::ResolvedSpecJson(c.spec));
+  j["spec_hash"] = c.spec_hash;
+  j["model_hash"] = c.model_hash;
+  j["model_name"] = c.model_name;
+  j["lnn_hash"] = c.lnn_hash;
+  j["lnn_weights"] = c.default_lnn ? "default (untrained) weights" : c.spec.lnn_weights_path;
+  j["design_dims"] = {{"continuous", dims.continuous}, {"stratified", dims.stratified}};
+  j["tasks"] = c.spec.flights * static_cast<std::int64_t>(c.spec.arms.size());
+  std::printf("%s\n", j.dump(2).c_str());
+  std::fprintf(stderr, "%s: valid (%lld flights x %zu arms, spec hash %s)\n", o.spec.c_str(),
+               static_cast<long long>(c.spec.flights), c.spec.arms.size(), c.spec_hash.c_str());
+}
+
+// ---- campaign run ------------------------------------------------------------------------------
+
+struct RunCliOptions {
+  std::string spec;
+  std::string db;
+  int threads = 0;
+  bool resume = false;
+  std::string shard;
+  std::int64_t limit = 0;
+  bool progress = false;
+  std::size_t batch_rows = 256;
+};
+
+campaign::Slice ParseSlice(const RunCliOptions& o) {
+  campaign::Slice slice;
+  if (!o.shard.empty()) {
+    const auto slash = o.shard.find('/');
+    bool ok = slash != std::string::npos;
+    try {
+      std::size_t used = 0;
+      if (ok) {
+        slice.index = std::stoi(o.shard.substr(0, slash), &used);
+        ok = used == slash;
+        slice.count = std::stoi(o.shard.substr(slash + 1), &used);
+        ok = ok && used == o.shard.size() - slash - 1;
+      }
+    } catch (const std::exception&) {
+      ok = false;
+    }
+    if (!ok) throw InputError("--shard", "must be i/N, e.g. 2/3 (got '" + o.shard + "')");
+  }
+  if (o.limit != 0) slice.limit = o.limit;
+  return slice;
+}
+
+void PrintProgress(const campaign::Progress& p, bool tty) {
+  const double rate = p.elapsed_s > 0 ? static_cast<double>(p.done) / p.elapsed_s : 0.0;
+  const double eta = rate > 0 ? static_cast<double>(p.total - p.done) / rate : -1.0;
+  std::string tally;
+  for (const auto& [name, n] : p.outcomes) tally += " " + name + " " + std::to_string(n);
+  std::fprintf(stderr, "%s%lld/%lld flights (%.1f%%)  %.1f /s  ETA %s %s%s", tty ? "\r\033[K" : "",
+               static_cast<long long>(p.done), static_cast<long long>(p.total),
+               p.total > 0 ? 100.0 * static_cast<double>(p.done) / static_cast<double>(p.total) : 100.0, rate,
+               FormatDuration(eta).c_str(), tally.c_str(), tty ? "" : "\n");
+  std::fflush(stderr);
+}
+
+int RunRun(const RunCliOptions& o) {
+  // Everything that can be wrong with the input is checked before a database exists.
+  const campaign::Campaign c = LoadOrThrow(o.spec);
+  const campaign::Slice slice = ParseSlice(o);
+  std::vector<Diagnostic> bad = campaign::ValidateSlice(slice, c.spec.flights);
+  if (o.threads < 0 || o.threads > 1024) bad.push_back({"", 0, 0, "--threads", "must be in [0, 1024]"});
+  if (o.batch_rows < 1) bad.push_back({"", 0, 0, "--batch-rows", "must be >= 1"});
+  if (!bad.empty()) throw InputError(bad);
+  std::error_code ec;
+  const bool exists = std::filesystem::exists(o.db, ec);
+  if (exists && !o.resume) {
+    throw InputError(std::vector<Diagnostic>{
+        {o.db, 0, 0, "--db", "already exists; pass --resume to continue that campaign, or choose a new path"}});
+  }
+  const campaign::CampaignInfo info = InfoOf(c);
+  std::unique_ptr<campaign::SqliteStore> store;
+  if (exists) {
+    Result<std::unique_ptr<campaign::SqliteStore>> opened = campaign::SqliteStore::Open(o.db);
+    if (!opened.ok()) throw InputError(opened.errors());
+    store = std::move(opened).value();
+    std::vector<Diagnostic> differ = campaign::CompareCampaigns(store->campaign(), o.db, info, o.spec);
+    if (!differ.empty()) throw InputError(differ);
+  }
+  const FlightContext context = ContextOrThrow(c);  // before Create: a failed trim leaves no file
+  if (!store) {
+    Result<std::unique_ptr<campaign::SqliteStore>> created = campaign::SqliteStore::Create(o.db, info);
+    if (!created.ok()) throw InputError(created.errors());
+    store = std::move(created).value();
+  }
+
+  const bool tty = ::isatty(STDERR_FILENO) != 0;
+  campaign::RunOptions options;
+  options.threads = o.threads;
+  options.resume = o.resume;
+  options.slice = slice;
+  options.stop = &g_stop;
+  options.writer.batch_rows = o.batch_rows;
+  options.trace_database = o.db;
+  if (tty || o.progress) {
+    options.on_progress = [tty](const campaign::Progress& p) { PrintProgress(p, tty); };
+    options.progress_interval_s = tty ? 0.5 : 5.0;
+  }
+  struct sigaction action {};
+  action.sa_handler = OnStopSignal;
+  sigemptyset(&action.sa_mask);
+  struct sigaction old_int {}, old_term {};
+  sigaction(SIGINT, &action, &old_int);
+  sigaction(SIGTERM, &action, &old_term);
+  Result<campaign::RunSummary> run = campaign::RunCampaign(c, context, store.get(), options);
+  sigaction(SIGINT, &old_int, nullptr);
+  sigaction(SIGTERM, &old_term, nullptr);
+  if (options.on_progress && tty) std::fputc('\n', stderr);
+  if (!run.ok()) {
+    std::fputs(FormatDiagnostics(run.errors()).c_str(), stderr);
+    return kExitInternal;
+  }
+  const campaign::RunSummary& s = run.value();
+  std::string tally;
+  for (const auto& [name, n] : s.outcomes) tally += " " + name + " " + std::to_string(n);
+  std::fprintf(stderr, "%s: %lld of %lld tasks flown in %.1f s (%lld already committed), %lld traces;%s\n",
+               o.db.c_str(), static_cast<long long>(s.flown), static_cast<long long>(s.tasks), s.elapsed_s,
+               static_cast<long long>(s.skipped), static_cast<long long>(s.traces), tally.c_str());
+  if (s.interrupted) {
+    std::fprintf(stderr,
+                 "interrupted: every finished flight is committed; run the same command with --resume "
+                 "to fly the remaining %lld\n",
+                 static_cast<long long>(s.tasks - s.skipped - s.flown));
+    return kExitInterrupted;
+  }
+  if (!s.errors.empty()) {
+    std::fprintf(stderr, "%zu flights ended with outcome 'error' (see the message column), e.g.:\n",
+                 s.errors.size());
+    for (std::size_t i = 0; i < s.errors.size() && i < 10; ++i) {
+      std::fprintf(stderr, "  flight %lld arm %s\n", static_cast<long long>(s.errors[i].flight_index),
+                   s.errors[i].arm.c_str());
+    }
+    return kExitInternal;
+  }
+  return kExitOk;
+}
+
+// ---- fly ---------------------------------------------------------------------------------------
+
+struct FlyOptions {
+  std::string spec;
+  std::string arm;
+  std::string fault;
+  std::uint64_t seed = 0;
+  bool has_seed = false;
+  std::int64_t flight = 0;
+  std::string trace;
+  bool json = false;
+};
+
+// "left:0.6@6.4" or "left:0.6@6.4,bias=0.1" → an abrupt fault; "none" → fault-free.
+model::ActuatorFault ParseFault(const std::string& text) {
+  const std::string rule = "must be ACTUATOR:LAMBDA@TIME[,bias=B] with ACTUATOR one of left, right, back, "
+                           "tail, LAMBDA in [0, 1], TIME >= 0 s, B in [-1, 1] (e.g. left:0.6@6.4), or none (got '" +
+                           text + "')";
+  model::ActuatorFault f;
+  if (text == "none") return f;
+  const auto colon = text.find(':'), at = text.find('@');
+  if (colon == std::string::npos || at == std::string::npos || at < colon) throw InputError("--fault", rule);
+  f.actuator = model::ActuatorFromName(text.substr(0, colon).c_str());
+  if (f.actuator < 0 || f.actuator > 3) throw InputError("--fault", rule);
+  f.kind = model::FaultKind::kAbrupt;
+  try {
+    std::size_t used = 0;
+    const std::string lambda = text.substr(colon + 1, at - colon - 1);
+    f.effectiveness = std::stod(lambda, &used);
+    if (used != lambda.size()) throw std::invalid_argument(lambda);
+    std::string rest = text.substr(at + 1);
+    const auto comma = rest.find(',');
+    const std::string time = rest.substr(0, comma);
+    f.onset_s = std::stod(time, &used);
+    if (used != time.size()) throw std::invalid_argument(time);
+    if (comma != std::string::npos) {
+      const std::string option = rest.substr(comma + 1);
+      if (option.rfind("bias=", 0) != 0) throw std::invalid_argument(option);
+      f.bias = std::stod(option.substr(5), &used);
+      if (used != option.size() - 5) throw std::invalid_argument(option);
+    }
+  } catch (const std::exception&) {
+    throw InputError("--fault", rule);
+  }
+  if (!(f.effectiveness >= 0.0 && f.effectiveness <= 1.0) || !(f.onset_s >= 0.0) ||
+      !(f.bias >= -1.0 && f.bias <= 1.0)) {
+    throw InputError("--fault", rule);
+  }
+  return f;
+}
+
+void PrintRecord(const FlightRecord& r, bool json) {
+  if (json) {
+    std::printf("%s\n", campaign::FlightRecordToJson(r).dump(2).c_str());
+    return;
+  }
+  auto opt = [](const std::optional<double>& v) {
+    return v ? std::to_string(*v) : std::string("-");
+  };
+  std::printf("flight %lld arm %s seed %llu\n", static_cast<long long>(r.flight_index), r.arm.c_str(),
+              static_cast<unsigned long long>(r.seed));
+  std::printf("  fault      actuator %d kind %s t %s lambda %s bias %s\n", r.fault_actuator, r.fault_kind.c_str(),
+              opt(r.t_fault).c_str(), opt(r.fault_lambda).c_str(), opt(r.fault_bias).c_str());
+  std::printf("  outcome    %s%s%s after %.2f s\n", FlightOutcomeName(r.outcome), r.message.empty() ? "" : ": ",
+              r.message.c_str(), r.flight_time_s);
+  std::printf("  fdd        detected %s t_alarm %s t_detect %s delay %s false_alarm %s\n",
+              r.detected ? "yes" : "no", opt(r.t_alarm).c_str(), opt(r.t_detect).c_str(),
+              opt(r.detection_delay_s).c_str(), r.false_alarm ? "yes" : "no");
+  std::printf("  isolation  actuator %d t %s lambda_hat %s bias_hat %s\n", r.isolated_actuator,
+              opt(r.t_isolate).c_str(), opt(r.lambda_hat).c_str(), opt(r.bias_hat).c_str());
+  std::printf("  ftc        max tracking error %s m, final position error %s m, saturated %.2f s\n",
+              opt(r.max_tracking_error_m).c_str(), opt(r.final_position_error_m).c_str(), r.time_saturated_s);
+  std::printf("  cost       %.1f ms (synthesis %.1f ms)\n", r.wall_ms, r.synthesis_ms);
+}
+
+void RunFly(const FlyOptions& o) {
+  const campaign::Campaign c = LoadOrThrow(o.spec);
+  const Arm arm = ArmOrThrow(o.arm, c.spec);
+  if (o.flight < 0 || o.flight >= c.spec.flights) {
+    throw InputError("--flight", "must be in [0, " + std::to_string(c.spec.flights - 1) + "] (got " +
+                                     std::to_string(o.flight) + ")");
+  }
+  std::optional<model::ActuatorFault> fault;
+  if (!o.fault.empty()) fault = ParseFault(o.fault);
+  const FlightContext context = ContextOrThrow(c);
+  const campaign::Design design = campaign::MakeDesign(c.spec);
+  campaign::SampledFlight sampled = campaign::SampleFlight(c.spec, design, o.flight);
+  FlightSpec& flight = sampled.flight;
+  if (fault) flight.fault = *fault;
+  if (o.has_seed) flight.seed = o.seed;
+  // With overrides the parameters asked for are the overridden ones.
+  const std::string asked = (fault || o.has_seed) ? campaign::AppliedParametersJson(flight) : sampled.sampled_json;
+  flight.trace_every = o.trace.empty() ? 0 : c.spec.traces.every;
+  const FlightResult result = campaign::FlySpec(context, flight, asked, arm);
+  if (!o.trace.empty()) WriteOutput(o.trace, campaign::TraceCsv(result.trace));
+  PrintRecord(result.record, o.json);
+}
+
+// ---- replay ------------------------------------------------------------------------------------
+
+struct ReplayOptions {
+  std::string db;
+  std::int64_t flight = 0;
+  std::string arm;
+  std::string trace;
+  std::string spec_dir;
+  bool json = false;
+};
+
+int RunReplay(const ReplayOptions& o) {
+  campaign::StoreOptions read_only;
+  read_only.read_only = true;
+  Result<std::unique_ptr<campaign::SqliteStore>> opened = campaign::SqliteStore::Open(o.db, read_only);
+  if (!opened.ok()) throw InputError(opened.errors());
+  campaign::SqliteStore& store = *opened.value();
+  const campaign::CampaignInfo& info = store.campaign();
+
+  // The stored spec names its model relative to where it was; look for it in the usual places.
+  std::vector<std::string> bases;
+  if (!o.spec_dir.empty()) bases.push_back(o.spec_dir);
+  bases.push_back(std::filesystem::absolute(o.db).parent_path().string());
+  bases.push_back(".");
+  bases.push_back(std::string(SHC_DATA_DIR) + "/campaigns");
+  std::optional<campaign::Campaign> c;
+  std::vector<Diagnostic> why;
+  for (const std::string& base : bases) {
+    Result<campaign::Campaign> loaded = campaign::LoadCampaignFromText(info.spec_text, o.db + " (stored spec)", base);
+    if (loaded.ok() && loaded.value().model_hash == info.model_hash) {
+      c = std::move(loaded).value();
+      break;
+    }
+    if (!loaded.ok()) {
+      why.insert(why.end(), loaded.errors().begin(), loaded.errors().end());
+    } else {
+      why.push_back({o.db, 0, 0, "campaign.model",
+                     "model found under '" + base + "' has hash " + loaded.value().model_hash +
+                         ", the campaign used " + info.model_hash});
+    }
+  }
+  if (!c) {
+    why.push_back({o.db, 0, 0, "--spec-dir", "no directory holds the campaign's model; pass --spec-dir DIR"});
+    throw InputError(why);
+  }
+  if (c->spec_hash != info.spec_hash || c->lnn_hash != info.lnn_hash) {
+    throw InputError(std::vector<Diagnostic>{
+        {o.db, 0, 0, "campaign.spec_hash", "the stored spec resolves to another spec or LNN hash in this build"}});
+  }
+  const Arm arm = ArmOrThrow(o.arm, c->spec);
+  Result<std::optional<FlightRecord>> row = store.ReadFlight(o.flight, ArmName(arm));
+  if (!row.ok()) throw InputError(row.errors());
+  if (!row.value()) {
+    throw InputError("--flight", "no committed row for flight " + std::to_string(o.flight) + " arm " + ArmName(arm) +
+                                     " in " + o.db);
+  }
+  const FlightRecord& stored = *row.value();
+  const FlightContext context = ContextOrThrow(*c);
+  const campaign::Design design = campaign::MakeDesign(c->spec);
+  const FlightResult replayed =
+      campaign::FlyTask(*c, design, context, o.flight, arm, o.trace.empty() ? 0 : c->spec.traces.every);
+  if (!o.trace.empty()) WriteOutput(o.trace, campaign::TraceCsv(replayed.trace));
+  const std::vector<std::string> differ = campaign::DifferingFields(stored, replayed.record);
+  const bool match = differ.empty() && campaign::ContentHashOfRecords({stored}) ==
+                                           campaign::ContentHashOfRecords({replayed.record});
+  if (o.json) {
+    nlohmann::json j;
+    j["match"] = match;
+    j["differing_fields"] = differ;
+    j["stored"] = campaign::FlightRecordToJson(stored);
+    j["replayed"] = campaign::FlightRecordToJson(replayed.record);
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    PrintRecord(replayed.record, false);
+    if (match) {
+      std::printf("replay of flight %lld arm %s matches its row bit for bit\n", static_cast<long long>(o.flight),
+                  ArmName(arm));
+    } else {
+      std::printf("replay of flight %lld arm %s DIFFERS from its row in:", static_cast<long long>(o.flight),
+                  ArmName(arm));
+      for (const std::string& f : differ) std::printf(" %s", f.c_str());
+      std::printf("\n");
+    }
+  }
+  return match ? kExitOk : kExitInternal;
+}
+
+// CLI11 callbacks return nothing; a non-zero code of a finished command (every resource of the
+// command already released) leaves through std::exit, which flushes stdio.
+void ExitIfNotOk(int code) {
+  if (code == kExitOk) return;
+  std::fflush(nullptr);
+  std::exit(code);
+}
+
+}  // namespace
+
+void RegisterCampaignCommands(CLI::App& app) {
+  CLI::App* campaign = GetOrAddCampaignCommand(app);
+
+  auto check = std::make_shared<CheckOptions>();
+  CLI::App* check_cmd = campaign->add_subcommand(
+      "check", "Validate a campaign spec (and its model) and print the resolved spec with every default as JSON");
+  check_cmd->add_option("spec", check->spec, "Campaign spec (TOML)")->required();
+  check_cmd->callback([check] { RunCheck(*check); });
+
+  auto run = std::make_shared<RunCliOptions>();
+  CLI::App* run_cmd = campaign->add_subcommand(
+      "run", "Fly a campaign into a results database. Exit 0 done, 1 internal failure or error rows, "
+             "2 bad input (no database written), 130 interrupted (resume with --resume)");
+  run_cmd->add_option("spec", run->spec, "Campaign spec (TOML)")->required();
+  run_cmd->add_option("--db", run->db, "Results database (SQLite) to create, or to continue with --resume")
+      ->required();
+  run_cmd->add_option("--threads", run->threads, "Worker threads (0: all cores)")->default_val(0);
+  run_cmd->add_flag("--resume", run->resume, "Continue an existing database: skip committed (flight, arm) rows");
+  run_cmd->add_option("--shard", run->shard,
+                      "Run shard i of N (1-based): the flights with flight_index % N == i - 1");
+  run_cmd->add_option("--limit", run->limit, "Run only the first N flights of the spec");
+  run_cmd->add_flag("--progress", run->progress, "Progress on stderr even when it is not a terminal");
+  run_cmd->add_option("--batch-rows", run->batch_rows, "Rows per committed transaction")->default_val(256);
+  run_cmd->callback([run] {
+    ExitIfNotOk(RunRun(*run));
+  });
+
+  auto fly = std::make_shared<FlyOptions>();
+  CLI::App* fly_cmd = app.add_subcommand("fly", "Fly one flight of a campaign spec and print its record");
+  fly_cmd->add_option("spec", fly->spec, "Campaign spec (TOML)")->required();
+  fly_cmd->add_option("--arm", fly->arm, "Arm: shc, reconfig_only, no_ftc, oracle_fdd (default: the spec's first)");
+  fly_cmd->add_option("--fault", fly->fault, "Override the fault: ACTUATOR:LAMBDA@T[,bias=B] (abrupt) or none");
+  fly_cmd->add_option("--seed", fly->seed, "Override the flight seed")->each([fly](const std::string&) {
+    fly->has_seed = true;
+  });
+  fly_cmd->add_option("--flight", fly->flight, "Flight index of the spec to fly")->default_val(0);
+  fly_cmd->add_option("--trace", fly->trace, "Write the decimated trace (traces.every) as CSV");
+  fly_cmd->add_flag("--json", fly->json, "Print the record as JSON");
+  fly_cmd->callback([fly] { RunFly(*fly); });
+
+  auto replay = std::make_shared<ReplayOptions>();
+  CLI::App* replay_cmd = app.add_subcommand(
+      "replay", "Re-fly one stored flight from its database and say whether it matches its row bit for bit "
+                "(exit 0 match, 1 mismatch)");
+  replay_cmd->add_option("database", replay->db, "Results database (.sqlite)")->required();
+  replay_cmd->add_option("--flight", replay->flight, "Flight index")->required();
+  replay_cmd->add_option("--arm", replay->arm, "Arm (default: the campaign's first)");
+  replay_cmd->add_option("--trace", replay->trace, "Write the replayed trace as CSV");
+  replay_cmd->add_option("--spec-dir", replay->spec_dir, "Directory the stored spec's relative paths start from");
+  replay_cmd->add_flag("--json", replay->json, "Print stored and replayed records as JSON");
+  replay_cmd->callback([replay] {
+    ExitIfNotOk(RunReplay(*replay));
+  });
+}
+
+}  // namespace shc::cli

@@ -1,0 +1,359 @@
+// End-to-end: `shc campaign check | run`, `shc fly`, `shc replay` — malformed specs (exit 2, key
+// and line named, no database), determinism over thread counts and shard splits (content hash),
+// kill -9 followed by --resume, and replay of stored flights.
+
+#include <sqlite3.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "tests/support/run_command.h"
+
+namespace shc {
+namespace {
+
+const std::string kShc = SHC_CLI;
+const std::string kModel = std::string(SHC_SOURCE_DIR) + "/campaigns/models/xcell60.toml";
+
+void WriteFile(const std::string& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+}
+
+// A small campaign: 4 s flights (tens of ms each), every actuator, a fault-free stratum.
+std::string SmallSpec(int flights, const std::string& extra = "") {
+  return "[campaign]\nname = \"small\"\nseed = 4242\nflights = " + std::to_string(flights) +
+         "\ndesign = \"lhs\"\narms = [\"shc\", \"no_ftc\"]\nduration_s = 4.0\nmodel = \"" + kModel +
+         "\"\n[fault]\nfault_free_share = 0.2\n"
+         "actuator = { dist = \"choice\", values = [\"left\", \"right\", \"back\", \"tail\"] }\n"
+         "time_s = { dist = \"uniform\", min = 0.5, max = 3.0 }\n"
+         "lambda = { dist = \"uniform\", min = 0.2, max = 1.0 }\n"
+         "bias = { dist = \"uniform\", min = -0.1, max = 0.1 }\n"
+         "[initial]\nposition_offset_m = { dist = \"normal\", mean = 0.0, sd = 0.05 }\n" + extra;
+}
+
+std::string Hash(const std::string& db) {
+  const test::CommandResult r = test::Run(kShc + " campaign hash " + db);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return r.out;
+}
+
+std::int64_t Count(const std::string& db, const std::string& sql) {
+  sqlite3* handle = nullptr;
+  EXPECT_EQ(sqlite3_open_v2(db.c_str(), &handle, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  sqlite3_stmt* stmt = nullptr;
+  std::int64_t n = -1;
+  if (sqlite3_prepare_v2(handle, sql.c_str(), -1, &stmt, nullptr) == SQLITE_OK && sqlite3_step(stmt) == SQLITE_ROW) {
+    n = sqlite3_column_int64(stmt, 0);
+  }
+  sqlite3_finalize(stmt);
+  sqlite3_close(handle);
+  return n;
+}
+
+// ---- malformed specs ---------------------------------------------------------------------------
+
+// The base spec, one setting per line, so a case names the line it breaks.
+std::vector<std::string> BaseLines() {
+  return {"[campaign]",                     // 1
+          "name = \"bad\"",                 // 2
+          "seed = 1",                       // 3
+          "flights = 4",                    // 4
+          "design = \"mc\"",                // 5
+          "arms = [\"shc\"]",               // 6
+          "duration_s = 4.0",               // 7
+          "model = \"" + kModel + "\"",     // 8
+          "[fault]",                        // 9
+          "fault_free_share = 0.1",         // 10
+          "actuator = \"left\"",            // 11
+          "kind = \"abrupt\"",              // 12
+          "time_s = 2.0",                   // 13
+          "lambda = 0.6",                   // 14
+          "bias = 0.0",                     // 15
+          "[traces]",                       // 16
+          "policy = \"none\""};             // 17
+}
+
+struct BadCase {
+  const char* name;
+  int line;              // line replaced (1-based); 0: `text` appended at the end
+  std::string text;
+  std::string key;       // must appear in the message ("" for a TOML syntax error)
+  int expected_line;     // must appear as ":<line>:" in the message
+};
+
+std::vector<BadCase> BadCases() {
+  return {
+      {"unknown_key", 5, "desgin = \"mc\"", "campaign.desgin", 5},
+      {"unknown_section", 0, "[extra]\nx = 1", "extra", 18},
+      {"seed_wrong_type", 3, "seed = \"one\"", "campaign.seed", 3},
+      {"seed_negative", 3, "seed = -1", "campaign.seed", 3},
+      {"flights_zero", 4, "flights = 0", "campaign.flights", 4},
+      {"flights_float", 4, "flights = 2.5", "campaign.flights", 4},
+      {"unknown_design", 5, "design = \"grid\"", "campaign.design", 5},
+      {"arms_empty", 6, "arms = []", "campaign.arms", 6},
+      {"unknown_arm", 6, "arms = [\"shc\", \"magic\"]", "campaign.arms[1]", 6},
+      {"duplicate_arm", 6, "arms = [\"shc\", \"shc\"]", "campaign.arms[1]", 6},
+      {"duration_negative", 7, "duration_s = -4.0", "campaign.duration_s", 7},
+      {"duration_string", 7, "duration_s = \"4\"", "campaign.duration_s", 7},
+      {"bad_model_path", 8, "model = \"nope/missing.toml\"", "campaign.model", 8},
+      {"missing_name", 2, "# no name", "campaign.name", 1},
+      {"fault_free_share_above_1", 10, "fault_free_share = 1.5", "fault.fault_free_share", 10},
+      {"unknown_actuator", 11, "actuator = \"rotor_speed\"", "fault.actuator", 11},
+      {"empty_actuator_list", 11, "actuator = { dist = \"choice\", values = [] }", "fault.actuator.values", 11},
+      {"choice_negative_weight", 11,
+       "actuator = { dist = \"choice\", values = [\"left\", \"right\"], weights = [1, -1] }",
+       "fault.actuator.weights", 11},
+      {"choice_weight_count", 11, "actuator = { dist = \"choice\", values = [\"left\", \"right\"], weights = [1] }",
+       "fault.actuator.weights", 11},
+      {"unknown_kind", 12, "kind = \"explode\"", "fault.kind", 12},
+      {"negative_time", 13, "time_s = -1.0", "fault.time_s", 13},
+      {"time_beyond_duration", 13, "time_s = { dist = \"uniform\", min = 1.0, max = 10.0 }", "fault.time_s", 13},
+      {"lambda_above_1", 14, "lambda = 1.2", "fault.lambda", 14},
+      {"lambda_uniform_above_1", 14, "lambda = { dist = \"uniform\", min = 0.2, max = 1.5 }", "fault.lambda", 14},
+      {"lambda_unbounded_normal", 14, "lambda = { dist = \"normal\", mean = 0.5, sd = 0.1 }", "fault.lambda", 14},
+      {"unknown_dist", 14, "lambda = { dist = \"beta\", a = 1 }", "fault.lambda.dist", 14},
+      {"uniform_min_above_max", 14, "lambda = { dist = \"uniform\", min = 0.8, max = 0.2 }", "fault.lambda.min", 14},
+      {"missing_sd", 14, "lambda = { dist = \"truncated_normal\", mean = 0.5, min = 0.0, max = 1.0 }",
+       "fault.lambda.sd", 14},
+      {"unknown_dist_key", 14, "lambda = { dist = \"uniform\", min = 0.2, max = 0.9, mode = 0.5 }",
+       "fault.lambda.mode", 14},
+      {"broken_toml", 14, "lambda = = 0.6", "", 14},
+      {"bias_out_of_range", 15, "bias = 2.0", "fault.bias", 15},
+      {"hard_over_not_a_side", 15, "hard_over_position = 0.5", "fault.hard_over_position", 15},
+      {"unknown_trace_policy", 17, "policy = \"some\"", "traces.policy", 17},
+      {"trace_every_zero", 0, "every = 0", "traces.every", 18},
+      {"path_node_not_3d", 0, "[scene]\npath = [[0.0, 0.0]]", "scene.path[0]", 19},
+      {"obstacle_negative_radius", 0, "[scene]\nobstacles = [{ center = [1.0, 1.0, 1.0], radius_m = -1.0 }]",
+       "scene.obstacles[0].radius_m", 19},
+      {"noise_scale_negative", 0, "[noise]\nscale = -1.0", "noise.scale", 19},
+      {"fdd_persistence_zero", 0, "[fdd]\npersistence = 0", "fdd.persistence", 19},
+      {"section_not_a_table", 0, "noise = 3", "traces.noise", 18},
+  };
+}
+
+std::string SpecWith(const BadCase& c) {
+  std::vector<std::string> lines = BaseLines();
+  if (c.line > 0) lines[static_cast<std::size_t>(c.line - 1)] = c.text;
+  std::string text;
+  for (const std::string& l : lines) text += l + "\n";
+  if (c.line == 0) text += c.text + "\n";
+  return text;
+}
+
+TEST(CampaignCliTest, TheBaseOfTheMalformedSpecsIsValid) {
+  const std::string dir = test::FreshDirectory("campaign_base");
+  BadCase none{"none", 0, "", "", 0};
+  WriteFile(dir + "/spec.toml", SpecWith(none));
+  const test::CommandResult r = test::Run(kShc + " campaign check " + dir + "/spec.toml");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+}
+
+TEST(CampaignCliTest, MalformedSpecsExitTwoNamingKeyAndLineAndWriteNoDatabase) {
+  const std::vector<BadCase> cases = BadCases();
+  ASSERT_GE(cases.size(), 30u);
+  const std::string dir = test::FreshDirectory("campaign_bad");
+  for (const BadCase& c : cases) {
+    SCOPED_TRACE(c.name);
+    const std::string spec = dir + "/" + c.name + ".toml";
+    const std::string db = dir + "/" + c.name + ".sqlite";
+    WriteFile(spec, SpecWith(c));
+    const test::CommandResult r = test::Run(kShc + " campaign run " + spec + " --db " + db);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find(spec + ":" + std::to_string(c.expected_line) + ":"), std::string::npos)
+        << "expected line " << c.expected_line << " in: " << r.err;
+    if (!c.key.empty()) {
+      EXPECT_NE(r.err.find(c.key), std::string::npos) << r.err;
+    }
+    EXPECT_FALSE(std::filesystem::exists(db));
+    EXPECT_FALSE(std::filesystem::exists(db + "-wal"));
+    EXPECT_FALSE(std::filesystem::exists(db + "-journal"));
+  }
+}
+
+TEST(CampaignCliTest, EveryErrorOfASpecIsReportedAtOnce) {
+  const std::string dir = test::FreshDirectory("campaign_all_errors");
+  std::string text = SpecWith(BadCase{"", 3, "seed = -1", "", 0});
+  text.replace(text.find("lambda = 0.6"), 12, "lambda = 1.5");
+  text += "colour = \"red\"\n";
+  WriteFile(dir + "/spec.toml", text);
+  const test::CommandResult r = test::Run(kShc + " campaign check " + dir + "/spec.toml");
+  EXPECT_EQ(r.exit_code, 2);
+  for (const char* key : {"campaign.seed", "fault.lambda", "traces.colour"}) {
+    EXPECT_NE(r.err.find(key), std::string::npos) << key << " in " << r.err;
+  }
+}
+
+TEST(CampaignCliTest, BadCommandLineValuesExitTwoWithoutDatabase) {
+  const std::string dir = test::FreshDirectory("campaign_bad_cli");
+  WriteFile(dir + "/spec.toml", SmallSpec(6));
+  for (const char* args : {"--shard 4/3", "--shard 0/3", "--shard x", "--limit 7", "--limit -1", "--threads -2"}) {
+    const test::CommandResult r =
+        test::Run(kShc + " campaign run " + dir + "/spec.toml --db " + dir + "/out.sqlite " + args);
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir + "/out.sqlite")) << args;
+  }
+}
+
+TEST(CampaignCliTest, CheckPrintsTheResolvedSpecWithDefaults) {
+  const std::string dir = test::FreshDirectory("campaign_check");
+  WriteFile(dir + "/spec.toml", SmallSpec(6));
+  const test::CommandResult r = test::Run(kShc + " campaign check " + dir + "/spec.toml");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["resolved"]["fdd"]["persistence"], 3);               // default
+  EXPECT_EQ(j["resolved"]["traces"]["policy"], "none");            // default
+  EXPECT_EQ(j["resolved"]["fault"]["kind"]["values"][0], "abrupt");  // default
+  EXPECT_EQ(j["spec_hash"].get<std::string>().size(), 16u);
+}
+
+// ---- determinism ---------------------------------------------------------------------------------
+
+TEST(CampaignCliTest, SameContentHashForOneTwoFourThreadsAndMergedShards) {
+  const std::string dir = test::FreshDirectory("campaign_determinism");
+  WriteFile(dir + "/spec.toml", SmallSpec(12));
+  std::string reference;
+  for (int threads : {1, 2, 4}) {
+    const std::string db = dir + "/t" + std::to_string(threads) + ".sqlite";
+    const test::CommandResult r =
+        test::Run(kShc + " campaign run " + dir + "/spec.toml --db " + db + " --threads " + std::to_string(threads));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM flight"), 24);
+    const std::string hash = Hash(db);
+    if (reference.empty()) reference = hash;
+    EXPECT_EQ(hash, reference) << threads << " threads";
+  }
+  std::string shards;
+  for (int i = 1; i <= 3; ++i) {
+    const std::string db = dir + "/s" + std::to_string(i) + ".sqlite";
+    const test::CommandResult r = test::Run(kShc + " campaign run " + dir + "/spec.toml --db " + db +
+                                            " --threads 2 --shard " + std::to_string(i) + "/3");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM flight WHERE flight_index % 3 <> " + std::to_string(i - 1)), 0);
+    shards += " " + db;
+  }
+  const test::CommandResult merged = test::Run(kShc + " campaign merge" + shards + " -o " + dir + "/all.sqlite");
+  ASSERT_EQ(merged.exit_code, 0) << merged.err;
+  EXPECT_EQ(Hash(dir + "/all.sqlite"), reference);
+}
+
+TEST(CampaignCliTest, LimitRunsTheFirstFlightsAndResumeCompletesThem) {
+  const std::string dir = test::FreshDirectory("campaign_limit");
+  WriteFile(dir + "/spec.toml", SmallSpec(8));
+  const std::string db = dir + "/out.sqlite";
+  ASSERT_EQ(test::Run(kShc + " campaign run " + dir + "/spec.toml --db " + db + " --limit 3").exit_code, 0);
+  EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM flight"), 6);
+  EXPECT_EQ(Count(db, "SELECT MAX(flight_index) FROM flight"), 2);
+  // Without --resume an existing database is refused.
+  EXPECT_EQ(test::Run(kShc + " campaign run " + dir + "/spec.toml --db " + db).exit_code, 2);
+  ASSERT_EQ(test::Run(kShc + " campaign run " + dir + "/spec.toml --db " + db + " --resume").exit_code, 0);
+  EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM flight"), 16);
+  // A database of another campaign is refused on --resume.
+  WriteFile(dir + "/other.toml", SmallSpec(9));
+  EXPECT_EQ(test::Run(kShc + " campaign run " + dir + "/other.toml --db " + db + " --resume").exit_code, 2);
+}
+
+TEST(CampaignCliTest, ThreeKillsAtRandomMomentsThenResumeGiveTheUninterruptedHash) {
+  const std::string dir = test::FreshDirectory("campaign_kill");
+  constexpr int kFlights = 60;
+  WriteFile(dir + "/spec.toml", SmallSpec(kFlights));
+  const std::string spec = dir + "/spec.toml";
+  ASSERT_EQ(test::Run(kShc + " campaign run " + spec + " --db " + dir + "/ref.sqlite --threads 2").exit_code, 0);
+  const std::string reference = Hash(dir + "/ref.sqlite");
+
+  const std::string db = dir + "/killed.sqlite";
+  int killed_mid_run = 0;
+  std::mt19937 rng(20240501);  // seeded: the same kill moments on every run of the test
+  // After ~0.3 s the database exists (context and store creation take well under that).
+  std::uniform_int_distribution<int> delay_ms(300, 1500);
+  for (int kill = 0; kill < 3; ++kill) {
+    const int ms = delay_ms(rng);
+    // --resume on a missing database creates it, so every attempt can use it.
+    const std::string run = kShc + " campaign run " + spec + " --db " + db + " --threads 2 --batch-rows 4 --resume";
+    const std::string command = "sh -c '" + run + " & p=$!; sleep " + std::to_string(ms / 1000.0) +
+                                "; kill -9 $p; wait $p; exit 0'";
+    test::Run(command);
+    ASSERT_TRUE(std::filesystem::exists(db)) << "kill " << kill;
+    const std::int64_t rows = Count(db, "SELECT COUNT(*) FROM flight");
+    if (rows < 2 * kFlights) ++killed_mid_run;
+  }
+  EXPECT_GE(killed_mid_run, 1) << "no kill landed before the campaign finished";
+  const test::CommandResult resumed = test::Run(kShc + " campaign run " + spec + " --db " + db + " --resume");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM flight"), 2 * kFlights);
+  EXPECT_EQ(Count(db, "SELECT COUNT(DISTINCT flight_index || '/' || arm) FROM flight"), 2 * kFlights);
+  EXPECT_EQ(Hash(db), reference);
+}
+
+TEST(CampaignCliTest, SigintCommitsAndExits130WithAResumeHint) {
+  const std::string dir = test::FreshDirectory("campaign_sigint");
+  WriteFile(dir + "/spec.toml", SmallSpec(60));
+  const std::string db = dir + "/out.sqlite";
+  const std::string run = kShc + " campaign run " + dir + "/spec.toml --db " + db + " --threads 2";
+  const test::CommandResult r =
+      test::Run("sh -c '" + run + " & p=$!; sleep 0.6; kill -INT $p; wait $p; echo code=$?'");
+  if (r.out.find("code=0") != std::string::npos) GTEST_SKIP() << "the campaign finished before the signal";
+  EXPECT_NE(r.out.find("code=130"), std::string::npos) << r.out << r.err;
+  EXPECT_NE(r.err.find("--resume"), std::string::npos) << r.err;
+  ASSERT_EQ(test::Run(run + " --resume").exit_code, 0);
+  EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM flight"), 120);
+}
+
+TEST(CampaignCliTest, ReplayOfTwentyRandomFlightsMatchesTheirRows) {
+  const std::string dir = test::FreshDirectory("campaign_replay");
+  WriteFile(dir + "/spec.toml", SmallSpec(16, "[traces]\npolicy = \"first\"\nfirst = 2\nevery = 10\n"));
+  const std::string db = dir + "/out.sqlite";
+  ASSERT_EQ(test::Run(kShc + " campaign run " + dir + "/spec.toml --db " + db + " --threads 2").exit_code, 0);
+  EXPECT_GT(Count(db, "SELECT COUNT(*) FROM trace"), 0);
+  EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM trace WHERE flight_index >= 2"), 0);
+  std::mt19937 rng(17);
+  std::uniform_int_distribution<int> flight(0, 15), arm(0, 1);
+  for (int k = 0; k < 20; ++k) {
+    const int i = flight(rng);
+    const char* a = arm(rng) == 0 ? "shc" : "no_ftc";
+    const test::CommandResult r =
+        test::Run(kShc + " replay " + db + " --flight " + std::to_string(i) + " --arm " + a + " --json");
+    EXPECT_EQ(r.exit_code, 0) << "flight " << i << " " << a << ": " << r.out << r.err;
+    if (r.exit_code == 0) {
+      EXPECT_TRUE(nlohmann::json::parse(r.out)["match"].get<bool>());
+    }
+  }
+  // A row altered in the database no longer matches.
+  sqlite3* handle = nullptr;
+  ASSERT_EQ(sqlite3_open(db.c_str(), &handle), SQLITE_OK);
+  sqlite3_exec(handle, "UPDATE flight SET max_tracking_error_m = max_tracking_error_m + 1e-9 WHERE flight_index = 3",
+               nullptr, nullptr, nullptr);
+  sqlite3_close(handle);
+  EXPECT_EQ(test::Run(kShc + " replay " + db + " --flight 3 --arm shc").exit_code, 1);
+}
+
+TEST(CampaignCliTest, FlyPrintsTheRecordAndHonoursFaultOverride) {
+  const std::string dir = test::FreshDirectory("campaign_fly");
+  WriteFile(dir + "/spec.toml", SmallSpec(4));
+  const test::CommandResult r =
+      test::Run(kShc + " fly " + dir + "/spec.toml --fault left:0.6@1.5 --json --trace " + dir + "/t.csv");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["fault_actuator"], 0);
+  EXPECT_EQ(j["fault_lambda"], 0.6);
+  EXPECT_EQ(j["t_fault"], 1.5);
+  EXPECT_EQ(j["parameters"]["sampled"], j["parameters"]["applied"]);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/t.csv"));
+  const test::CommandResult none = test::Run(kShc + " fly " + dir + "/spec.toml --fault none --json");
+  ASSERT_EQ(none.exit_code, 0) << none.err;
+  EXPECT_EQ(nlohmann::json::parse(none.out)["fault_actuator"], -1);
+  EXPECT_TRUE(nlohmann::json::parse(none.out)["t_fault"].is_null());
+  EXPECT_EQ(test::Run(kShc + " fly " + dir + "/spec.toml --fault left:1.6@1").exit_code, 2);
+  EXPECT_EQ(test::Run(kShc + " fly " + dir + "/spec.toml --arm magic").exit_code, 2);
+}
+
+}  // namespace
+}  // namespace shc
