@@ -65,6 +65,7 @@ nlohmann::json MatrixToJson(const M& m) {
 void RegisterModelCommands(CLI::App& app);
 void RegisterReportCommands(CLI::App& app);  // report
 void RegisterSynthCommands(CLI::App& app);  // synth
+void RegisterFddCommands(CLI::App& app);    // lnn train, fdd calibrate
 void RegisterCampaignStoreCommands(CLI::App& app);  // campaign hash | merge
 void RegisterCampaignCommands(CLI::App& app);       // campaign check | run, fly, replay
 

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   RegisterCampaignStoreCommands(app);
   RegisterCampaignCommands(app);
   RegisterSynthCommands(app);
+  RegisterFddCommands(app);
 
   try {
     app.parse(argc, argv);

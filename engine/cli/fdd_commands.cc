@@ -1,0 +1,252 @@
+// shc lnn train | shc fdd calibrate
+//
+// Both take the LNN training spec (campaigns/lnn/NAME.toml, engine/fdd_io/lnn_training_spec.h):
+// `lnn train` flies its training and validation flights and writes the weights file; `fdd
+// calibrate` uses its model, seed and [calibration] table (until the campaign spec of
+// engine/campaign/spec.h lands; then it will take a campaign spec's model, seed, duration, [fdd]).
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "analysis/stats/intervals.h"
+#include "analysis/stats/quantiles.h"
+#include "engine/cli/cli_common.h"
+#include "engine/common/random.h"
+#include "engine/common/version.h"
+#include "engine/fdd/detector.h"
+#include "engine/fdd/fdd_flight.h"
+#include "engine/fdd/hover_lqr.h"
+#include "engine/fdd/lnn_training.h"
+#include "engine/fdd_io/lnn_training_spec.h"
+#include "engine/fdd_io/lnn_weights_file.h"
+#include "engine/model/canonical.h"
+#include "engine/model/state.h"
+
+namespace shc::cli {
+namespace {
+
+// One-sided confidence of the bound on the achieved false-alarm probability.
+constexpr double kBoundConfidence = 0.95;
+
+fdd_io::LnnTrainingSpec LoadSpecOrThrow(const std::string& path) {
+  Result<fdd_io::LnnTrainingSpec> r = fdd_io::LoadLnnTrainingSpec(path);
+  if (!r.ok()) throw InputError(r.errors());
+  return std::move(r).value();
+}
+
+// Model of the spec, trimmed, with the hover LQR: the setup of every FDD flight.
+fdd::FddFlightSetup SetupOrThrow(const fdd_io::LnnTrainingSpec& spec, io::ModelFile* model) {
+  *model = LoadModelOrThrow(spec.model_path);
+  const fdd::HoverLqrResult lqr = fdd::SolveHoverLqr(model->params);
+  if (!lqr.ok) throw InputError(std::vector<Diagnostic>{{spec.model_path, 0, 0, "", lqr.message}});
+  return fdd::MakeFddFlightSetup(model->params, lqr.gain);
+}
+
+const char* Name(int actuator) { return model::ActuatorName(static_cast<model::Actuator>(actuator)); }
+
+struct TrainOptions {
+  std::string spec;
+  std::string output;
+  bool json = false;
+};
+
+void RunTrain(const TrainOptions& o) {
+  const fdd_io::LnnTrainingSpec spec = LoadSpecOrThrow(o.spec);
+  io::ModelFile model;
+  const fdd::FddFlightSetup setup = SetupOrThrow(spec, &model);
+  const fdd::LnnTrainingResult trained = fdd::TrainLnn(setup, spec.options);
+
+  fdd_io::LnnWeightsFile file;
+  file.model_hash = model::ModelHash(model.params);
+  file.training_spec_hash = fdd_io::TrainingSpecHash(spec.options);
+  file.seed = spec.options.seed;
+  file.engine_version = kEngineVersion;
+  file.flights = trained.flights;
+  file.lost_flights = trained.lost_flights;
+  file.weights = trained.weights;
+  file.report = trained.report;
+  for (int i = 0; i < fdd::kFailable; ++i) {
+    const fdd::LinearNeuron& n = trained.weights.neuron[i];
+    const bool finite = n.W.allFinite() && std::isfinite(n.b) && std::isfinite(trained.report[i].train_rmse) &&
+                        std::isfinite(trained.report[i].validation_rmse);
+    if (!finite || trained.report[i].train_samples <= fdd::kLnnInputs) {
+      throw std::runtime_error(std::string("training of the ") + Name(i) +
+                               " neuron gave no usable fit (non-finite weights or too few samples); nothing written");
+    }
+  }
+  WriteOutput(o.output, fdd_io::LnnWeightsToJson(file));
+
+  nlohmann::json j;
+  j["output"] = o.output;
+  j["weights_hash"] = fdd_io::LnnWeightsHash(file);
+  j["model_hash"] = file.model_hash;
+  j["training_spec_hash"] = file.training_spec_hash;
+  j["seed"] = file.seed;
+  j["flights"] = file.flights;
+  j["lost_flights"] = file.lost_flights;
+  for (int i = 0; i < fdd::kFailable; ++i) {
+    const fdd::LnnActuatorReport& r = trained.report[i];
+    j["actuators"][Name(i)] = {{"train_rmse", r.train_rmse},       {"validation_rmse", r.validation_rmse},
+                               {"train_samples", r.train_samples}, {"validation_samples", r.validation_samples},
+                               {"converged", r.converged}};
+  }
+  if (o.json) {
+    std::printf("%s\n", j.dump(2).c_str());
+    return;
+  }
+  std::printf("LNN trained on %s (model %s, seed %llu): %d flights (%d lost), spec hash %s\n", model.name.c_str(),
+              file.model_hash.c_str(), static_cast<unsigned long long>(file.seed), file.flights, file.lost_flights,
+              file.training_spec_hash.c_str());
+  std::printf("  %-6s %12s %16s %14s %18s %s\n", "servo", "train RMSE", "validation RMSE", "train samples",
+              "validation samples", "converged");
+  for (int i = 0; i < fdd::kFailable; ++i) {
+    const fdd::LnnActuatorReport& r = trained.report[i];
+    std::printf("  %-6s %12.3e %16.3e %14d %18d %s\n", Name(i), r.train_rmse, r.validation_rmse, r.train_samples,
+                r.validation_samples, r.converged ? "yes" : "no");
+  }
+  std::printf("weights written to %s (hash %s)\n", o.output.c_str(), j["weights_hash"].get<std::string>().c_str());
+}
+
+struct CalibrateOptions {
+  std::string spec;
+  // Not given (-1, NaN): the spec's [calibration] value.
+  int flights = -1;
+  double false_alarm = std::nan("");
+  double margin = std::nan("");
+  double duration_s = std::nan("");
+  std::string weights;
+  bool json = false;
+};
+
+nlohmann::json Distribution(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  return {{"min", values.front()},
+          {"median", *stats::QuantileType7(values, 0.5)},
+          {"p95", *stats::QuantileType7(values, 0.95)},
+          {"max", values.back()}};
+}
+
+void RunCalibrate(const CalibrateOptions& o) {
+  const fdd_io::LnnTrainingSpec spec = LoadSpecOrThrow(o.spec);
+  fdd_io::CalibrationSettings c = spec.calibration;
+  if (o.flights != -1) c.flights = o.flights;
+  if (!std::isnan(o.false_alarm)) c.false_alarm = o.false_alarm;
+  if (!std::isnan(o.margin)) c.margin = o.margin;
+  if (!std::isnan(o.duration_s)) c.duration_s = o.duration_s;
+  std::vector<Diagnostic> bad;
+  if (!(c.flights >= 1 && c.flights <= 100000)) bad.push_back({"", 0, 0, "--flights", "must be in [1, 100000]"});
+  if (!(c.false_alarm > 0.0 && c.false_alarm < 1.0)) bad.push_back({"", 0, 0, "--false-alarm", "must be in (0, 1)"});
+  if (!(c.margin >= 1.0 && c.margin <= 1e6)) bad.push_back({"", 0, 0, "--margin", "must be in [1, 1e6]"});
+  if (!(c.duration_s > 0.0 && c.duration_s <= 3600.0)) bad.push_back({"", 0, 0, "--duration", "must be in (0, 3600] s"});
+  if (!bad.empty()) throw InputError(bad);
+
+  io::ModelFile model;
+  const fdd::FddFlightSetup setup = SetupOrThrow(spec, &model);
+  fdd::LnnWeights weights;  // WSSR does not depend on the weights; the bank runs with them
+  std::string weights_hash;
+  if (!o.weights.empty()) {
+    Result<fdd_io::LnnWeightsFile> w = fdd_io::LoadLnnWeightsFile(o.weights, model::ModelHash(model.params));
+    if (!w.ok()) throw InputError(w.errors());
+    weights = w.value().weights;
+    weights_hash = fdd_io::LnnWeightsHash(w.value());
+  }
+
+  // Calibration flights draw their noise from a seed derived from the spec seed with its own
+  // stream name, so they never share streams with the training flights of the same spec.
+  const std::uint64_t seed = RandomStream(spec.options.seed, 0, StreamId("fdd-calibrate")).Bits();
+  const fdd::DiagnoserOptions fdd_options = fdd::DefaultDiagnoserOptions(model.params);
+  std::vector<double> persistent, raw;
+  int not_completed = 0;
+  for (int i = 0; i < c.flights; ++i) {
+    fdd::FddFlightSpec flight;
+    flight.seed = seed;
+    flight.index = static_cast<std::uint64_t>(i);
+    flight.duration_s = c.duration_s;
+    flight.fdd = fdd_options;
+    const fdd::FddFlightResult r = fdd::FlyFddFlight(setup, flight, weights);
+    if (r.outcome != fdd::FddFlightOutcome::kCompleted) ++not_completed;
+    // A diverged filter's NaN counts as an exceedance (detector.h): treat it as +∞.
+    persistent.push_back(std::isnan(r.max_persistent_wssr) ? INFINITY : r.max_persistent_wssr);
+    raw.push_back(std::isnan(r.max_wssr) ? INFINITY : r.max_wssr);
+  }
+  const double gamma = fdd::CalibrateThreshold(persistent, c.false_alarm, c.margin);
+  const auto above = static_cast<std::uint64_t>(
+      std::count_if(persistent.begin(), persistent.end(), [gamma](double m) { return m > gamma; }));
+  const stats::Proportion achieved = stats::MakeProportion(above, static_cast<std::uint64_t>(c.flights));
+  const double upper = *stats::UpperBound(achieved, stats::IntervalMethod::kClopperPearson, kBoundConfidence);
+
+  nlohmann::json j;
+  j["spec"] = o.spec;
+  j["model"] = model.name;
+  j["model_hash"] = model::ModelHash(model.params);
+  if (!weights_hash.empty()) j["weights_hash"] = weights_hash;
+  j["seed"] = spec.options.seed;
+  j["flights"] = c.flights;
+  j["duration_s"] = c.duration_s;
+  j["flights_not_completed"] = not_completed;
+  j["persistence"] = fdd_options.detector.persistence;
+  j["target_false_alarm"] = c.false_alarm;
+  j["margin"] = c.margin;
+  j["persistent_wssr_max"] = Distribution(persistent);
+  j["wssr_max"] = Distribution(raw);
+  j["gamma"] = gamma;
+  j["flights_above_gamma"] = above;
+  j["false_alarm_estimate"] = static_cast<double>(above) / c.flights;
+  j["false_alarm_upper_95"] = upper;
+  j["bound"] = "one-sided Clopper-Pearson 95 %";
+  if (o.json) {
+    std::printf("%s\n", j.dump(2).c_str());
+    return;
+  }
+  std::printf("WSSR calibration on %s (model %s): %d fault-free flights of %.1f s, persistence %d\n",
+              model.name.c_str(), j["model_hash"].get<std::string>().c_str(), c.flights, c.duration_s,
+              fdd_options.detector.persistence);
+  if (not_completed > 0) std::printf("  warning: %d flights did not complete\n", not_completed);
+  for (const char* key : {"persistent_wssr_max", "wssr_max"}) {
+    const nlohmann::json& d = j[key];
+    std::printf("  %-20s min %8.2f  median %8.2f  p95 %8.2f  max %8.2f\n",
+                std::string(key) == "wssr_max" ? "raw WSSR maxima" : "persistent maxima", d["min"].get<double>(),
+                d["median"].get<double>(), d["p95"].get<double>(), d["max"].get<double>());
+  }
+  std::printf("gamma = %.4g  (target false-alarm probability %.3g per flight, margin %.3g)\n", gamma, c.false_alarm,
+              c.margin);
+  std::printf("achieved on these flights: %llu of %d above gamma; false-alarm probability <= %.4f "
+              "(Clopper-Pearson one-sided 95 %% upper bound)\n",
+              static_cast<unsigned long long>(above), c.flights, upper);
+}
+
+}  // namespace
+
+void RegisterFddCommands(CLI::App& app) {
+  CLI::App* lnn = app.add_subcommand("lnn", "Linear neurons of the FDD identification");
+  lnn->callback([lnn] {
+    if (lnn->get_subcommands().empty()) throw InputError("shc lnn", "a subcommand is required: train");
+  });
+  auto train_opts = std::make_shared<TrainOptions>();
+  CLI::App* train = lnn->add_subcommand("train", "Fly the training flights of a spec and fit W, b per actuator (Ceres)");
+  train->add_option("spec", train_opts->spec, "LNN training spec (TOML), e.g. campaigns/lnn/xcell60.toml")->required();
+  train->add_option("-o,--output", train_opts->output, "Weights file to write (JSON, atomically)")->required();
+  train->add_flag("--json", train_opts->json, "Print one JSON object");
+  train->callback([train_opts] { RunTrain(*train_opts); });
+
+  CLI::App* fdd = app.add_subcommand("fdd", "Fault detection and diagnosis");
+  fdd->callback([fdd] {
+    if (fdd->get_subcommands().empty()) throw InputError("shc fdd", "a subcommand is required: calibrate");
+  });
+  auto cal_opts = std::make_shared<CalibrateOptions>();
+  CLI::App* cal = fdd->add_subcommand("calibrate", "WSSR threshold from fault-free hover flights");
+  cal->add_option("spec", cal_opts->spec, "LNN training spec (TOML): model, seed and [calibration]")->required();
+  cal->add_option("--flights", cal_opts->flights, "Fault-free flights (default: the spec's [calibration])");
+  cal->add_option("--false-alarm", cal_opts->false_alarm, "Target false-detection probability per flight");
+  cal->add_option("--margin", cal_opts->margin, "gamma = margin x empirical quantile (>= 1)");
+  cal->add_option("--duration", cal_opts->duration_s, "Flight length [s]");
+  cal->add_option("--weights", cal_opts->weights, "LNN weights file for the isolation bank (must match the model)");
+  cal->add_flag("--json", cal_opts->json, "Print one JSON object");
+  cal->callback([cal_opts] { RunCalibrate(*cal_opts); });
+}
+
+}  // namespace shc::cli
