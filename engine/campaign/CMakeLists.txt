@@ -7,7 +7,7 @@ shc_add_library(campaign
     spec.cc
     runner.cc
     record_json.cc
-  DEPS shc::common Boost::boost shc::shc SQLite::SQLite3 Threads::Threads shc::io TBB::tbb
+  DEPS shc::common Boost::boost shc::shc SQLite::SQLite3 Threads::Threads shc::io shc::fdd_io TBB::tbb
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 # schemas/results.sql is the one source of the results schema: embedded verbatim into the library.

@@ -18,6 +18,7 @@
 #include "engine/common/random.h"
 #include "engine/fdd/detector.h"
 #include "engine/fdd/isolation.h"
+#include "engine/fdd_io/lnn_weights_file.h"
 #include "engine/io/model_file.h"
 #include "engine/io/toml_reader.h"
 #include "engine/model/canonical.h"
@@ -810,14 +811,17 @@ Result<Campaign> FinishCampaign(Result<CampaignSpec> spec_result) {
     c.model_name = model.value().name;
     c.model_hash = model::ModelHash(c.params);
   }
-  if (!c.spec.lnn_weights.empty()) {
-    // TODO(campaign): read the file once engine/fdd_io (LNN weights I/O) exists.
-    errors.push_back(Diagnostic{c.spec.file, 0, 0, "campaign.lnn_weights",
-                                "reading LNN weight files is not available in this build yet; remove "
-                                "the key to fly with the default weights"});
+  c.default_lnn = c.spec.lnn_weights.empty();
+  if (!c.default_lnn && model.ok()) {
+    // Strict: wrong shape, unknown keys or weights trained for another model are errors.
+    Result<fdd_io::LnnWeightsFile> weights = fdd_io::LoadLnnWeightsFile(c.spec.lnn_weights_path, c.model_hash);
+    if (weights.ok()) {
+      c.lnn = weights.value().weights;
+    } else {
+      errors.insert(errors.end(), weights.errors().begin(), weights.errors().end());
+    }
   }
   if (!errors.empty()) return errors;
-  c.default_lnn = true;
   c.lnn_hash = LnnHash(c.lnn);
   c.spec.fdd_options = fdd::DefaultDiagnoserOptions(c.params);
   ApplyFdd(c.spec.fdd, &c.spec.fdd_options);

@@ -23,6 +23,7 @@
 #include "engine/campaign/spec.h"
 #include "engine/campaign/store.h"
 #include "engine/cli/cli_common.h"
+#include "engine/cli/flight_plot.h"
 #include "engine/control/controller_library.h"
 #include "engine/control/helicopter_synthesis.h"
 #include "engine/common/version.h"
@@ -265,6 +266,7 @@ struct FlyOptions {
   bool has_seed = false;
   std::int64_t flight = 0;
   std::string trace;
+  std::string plot;
   bool json = false;
 };
 
@@ -347,9 +349,10 @@ void RunFly(const FlyOptions& o) {
   if (o.has_seed) flight.seed = o.seed;
   // With overrides the parameters asked for are the overridden ones.
   const std::string asked = (fault || o.has_seed) ? campaign::AppliedParametersJson(flight) : sampled.sampled_json;
-  flight.trace_every = o.trace.empty() ? 0 : c.spec.traces.every;
+  flight.trace_every = o.trace.empty() && o.plot.empty() ? 0 : c.spec.traces.every;
   const FlightResult result = campaign::FlySpec(context, flight, asked, arm);
   if (!o.trace.empty()) WriteOutput(o.trace, campaign::TraceCsv(result.trace));
+  if (!o.plot.empty()) WriteFlightPlot(result, flight.scene, flight.fdd.detector.threshold, o.plot);
   PrintRecord(result.record, o.json);
 }
 
@@ -487,6 +490,7 @@ void RegisterCampaignCommands(CLI::App& app) {
   });
   fly_cmd->add_option("--flight", fly->flight, "Flight index of the spec to fly")->default_val(0);
   fly_cmd->add_option("--trace", fly->trace, "Write the decimated trace (traces.every) as CSV");
+  fly_cmd->add_option("--plot", fly->plot, "Draw the chapter's figures (FDD, path projections) as SVG (gnuplot)");
   fly_cmd->add_flag("--json", fly->json, "Print the record as JSON");
   fly_cmd->callback([fly] { RunFly(*fly); });
 

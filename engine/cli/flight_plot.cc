@@ -1,0 +1,91 @@
+#include "engine/cli/flight_plot.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <unistd.h>
+
+#include "engine/cli/cli_common.h"
+#include "engine/io/atomic_file.h"
+
+namespace shc::cli {
+namespace {
+
+std::string Quote(const std::string& s) { return "'" + s + "'"; }
+
+}  // namespace
+
+void WriteFlightPlot(const FlightResult& result, const Scene& scene, double threshold, const std::string& path) {
+  if (result.trace.empty()) throw InputError("--plot", "the flight has no trace to plot");
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path dir = fs::temp_directory_path() / ("shc_plot_" + std::to_string(::getpid()));
+  fs::remove_all(dir, ec);
+  fs::create_directories(dir);
+  {
+    std::ofstream data(dir / "trace.dat");
+    data.precision(9);
+    for (const TraceRow& r : result.trace) {
+      data << r.t << ' ' << r.position(0) << ' ' << r.position(1) << ' ' << r.position(2) << ' ' << r.reference(0)
+           << ' ' << r.reference(1) << ' ' << r.reference(2) << ' ' << std::max(r.wssr, 1e-3) << ' '
+           << std::max(r.isolation_residual[0], 1e-12) << ' ' << std::max(r.isolation_residual[1], 1e-12) << ' '
+           << std::max(r.isolation_residual[2], 1e-12) << ' ' << std::max(r.isolation_residual[3], 1e-12) << ' '
+           << r.lambda_hat << '\n';
+    }
+    std::ofstream nodes(dir / "nodes.dat");
+    for (const Vector3d& n : scene.path) nodes << n(0) << ' ' << n(1) << ' ' << n(2) << '\n';
+  }
+  std::ostringstream g;
+  g << "set terminal svg size 1200,1300 dynamic noenhanced font 'sans,11'\n"
+    << "set output " << Quote((dir / "plot.svg").string()) << "\n"
+    << "set multiplot layout 3,2 title " << Quote("flight " + std::to_string(result.record.flight_index) + ", arm " +
+                                                  result.record.arm + ", outcome " +
+                                                  FlightOutcomeName(result.record.outcome)) << "\n"
+    << "set grid\nset key outside top right\n"
+    << "set title 'WSSR (seed Fig. 7)'\nset xlabel 't [s]'\nset logscale y\n"
+    << "plot " << Quote((dir / "trace.dat").string()) << " u 1:8 w l t 'WSSR', " << threshold
+    << " w l dt 2 t 'threshold'\n"
+    << "set title 'isolation residuals (Fig. 8)'\n"
+    << "plot for [i=9:12] " << Quote((dir / "trace.dat").string())
+    << " u 1:i w l t word('left right back tail', i-8)\n"
+    << "unset logscale y\nset title 'identified effectiveness (Fig. 9)'\nset yrange [0:1.2]\n"
+    << "plot " << Quote((dir / "trace.dat").string()) << " u 1:13 w l t 'lambda hat'\n"
+    << "set autoscale y\n";
+  // Trace columns: 2-4 position, 5-7 reference; nodes.dat columns 1-3.
+  struct Plane { int x, y; const char* name; };
+  for (const Plane& plane : {Plane{2, 3, "x-y (north-east)"}, Plane{2, 4, "x-z (north-down)"},
+                             Plane{3, 4, "y-z (east-down)"}}) {
+    g << "set title " << Quote(std::string("path, ") + plane.name + " (Figs. 11-14)") << "\n"
+      << "set xlabel ''\nunset object\n";
+    int k = 1;
+    for (const SphereObstacle& o : scene.obstacles) {
+      g << "set object " << k++ << " circle at " << o.center(plane.x - 2) << "," << o.center(plane.y - 2)
+        << " size " << o.radius_m << " fc rgb 'red' fs transparent solid 0.3\n";
+    }
+    g << "plot " << Quote((dir / "trace.dat").string()) << " u " << plane.x << ":" << plane.y
+      << " w l t 'trajectory', '' u " << plane.x + 3 << ":" << plane.y + 3 << " w p pt 3 t 'references', "
+      << Quote((dir / "nodes.dat").string()) << " u " << plane.x - 1 << ":" << plane.y - 1
+      << " w lp pt 7 dt 3 t 'path'\n";
+  }
+  g << "unset multiplot\n";
+  {
+    std::ofstream script(dir / "plot.gp");
+    script << g.str();
+  }
+  const std::string command = "gnuplot " + (dir / "plot.gp").string() + " > " + (dir / "gnuplot.log").string() + " 2>&1";
+  const int status = std::system(command.c_str());
+  std::string svg, error;
+  if (status != 0 || !io::ReadFile((dir / "plot.svg").string(), &svg, &error)) {
+    std::string log;
+    io::ReadFile((dir / "gnuplot.log").string(), &log, &error);
+    fs::remove_all(dir, ec);
+    throw InputError(std::vector<Diagnostic>{{path, 0, 0, "--plot", "gnuplot failed: " + log}});
+  }
+  fs::remove_all(dir, ec);
+  WriteOutput(path, svg);
+}
+
+}  // namespace shc::cli
