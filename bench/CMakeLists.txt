@@ -9,6 +9,7 @@ endfunction()
 shc_add_bench(model_bench shc::model)
 shc_add_bench(fdd_bench shc::fdd)
 shc_add_bench(control_bench shc::planning shc::control shc::model)
+shc_add_bench(flight_bench shc::shc)
 
 # Report benchmark (plain timed program, no Google Benchmark harness: one run of a multi-second job).
 if(TARGET shc::report AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/report_bench.cc)
