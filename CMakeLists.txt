@@ -26,6 +26,12 @@ find_package(Boost 1.74 REQUIRED)            # header-only parts: Random (Sobol)
 find_package(Threads REQUIRED)
 find_package(LAPACK REQUIRED)
 include(cmake/ShcDependencies.cmake)         # CSDP, SLICOT, Random123 (no CMake configs shipped)
+# Optional: OpenMPI for `shc campaign run --mpi` (docs/SCALING.md); without it the rest builds.
+find_package(MPI COMPONENTS C QUIET)
+option(SHC_WITH_MPI "Build the MPI campaign driver (shc campaign run --mpi)" ${MPI_C_FOUND})
+if(SHC_WITH_MPI AND NOT MPI_C_FOUND)
+  message(FATAL_ERROR "SHC_WITH_MPI=ON but no MPI (C) was found: install libopenmpi-dev or pass -DSHC_WITH_MPI=OFF")
+endif()
 
 # ---- project-wide settings -----------------------------------------------------------------
 include(cmake/ShcTargets.cmake)

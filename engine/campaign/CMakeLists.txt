@@ -15,3 +15,11 @@ set(SHC_RESULTS_SQL_FILE ${PROJECT_SOURCE_DIR}/schemas/results.sql)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${SHC_RESULTS_SQL_FILE})
 file(READ ${SHC_RESULTS_SQL_FILE} SHC_RESULTS_SQL)
 configure_file(results_schema.h.in ${PROJECT_BINARY_DIR}/generated/engine/campaign/results_schema.h @ONLY)
+
+# The MPI driver (shc campaign run --mpi): a separate library, so only it and shc see MPI.
+if(SHC_WITH_MPI)
+  shc_add_library(campaign_mpi
+    SOURCES mpi_runner.cc
+    DEPS shc::campaign TBB::tbb
+    PRIVATE_DEPS MPI::MPI_C)
+endif()

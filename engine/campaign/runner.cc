@@ -388,7 +388,8 @@ Result<RunSummary> RunCampaign(const Campaign& campaign, const FlightContext& co
       const std::int64_t index = SliceFlight(options.slice, task / arms);
       const Arm arm = spec.arms[static_cast<std::size_t>(task % arms)];
       if (committed.count(FlightKey{index, ArmName(arm)}) != 0) continue;
-      FlightResult result = FlyTask(campaign, design, context, index, arm, trace_every);
+      FlightResult result = options.fly_task ? options.fly_task(index, arm, trace_every)
+                                             : FlyTask(campaign, design, context, index, arm, trace_every);
       const bool keep_trace = tracing && RetainTrace(spec.traces, result.record);
       if (keep_trace) tracing_sink->Stage(result.record, std::move(result.trace));
       const std::string outcome = FlightOutcomeName(result.record.outcome);

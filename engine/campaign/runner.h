@@ -73,6 +73,11 @@ struct RunOptions {
   /// Where retained traces go: the SQLite file of the sink (traces are written through a second
   /// connection, see runner.cc). "" with a trace policy other than none: traces are dropped.
   std::string trace_database;
+  /// Flies one task instead of FlyTask (same arguments, same result): the MPI driver
+  /// (mpi_runner.h) sends the task to another rank from here. Called concurrently from the
+  /// worker threads; tbb::this_task_arena::current_thread_index() names the calling thread's
+  /// slot in [0, threads). Empty: FlyTask in this process.
+  std::function<FlightResult(std::int64_t index, Arm arm, int trace_every)> fly_task;
 };
 
 struct RunSummary {

@@ -27,6 +27,9 @@
 #include "engine/control/controller_library.h"
 #include "engine/control/helicopter_synthesis.h"
 #include "engine/common/version.h"
+#if SHC_WITH_MPI
+#include "engine/campaign/mpi_runner.h"
+#endif
 
 namespace shc::cli {
 namespace {
@@ -139,6 +142,7 @@ struct RunCliOptions {
   std::int64_t limit = 0;
   bool progress = false;
   std::size_t batch_rows = 256;
+  bool mpi = false;
 };
 
 campaign::Slice ParseSlice(const RunCliOptions& o) {
@@ -175,11 +179,19 @@ void PrintProgress(const campaign::Progress& p, bool tty) {
   std::fflush(stderr);
 }
 
-int RunRun(const RunCliOptions& o) {
+// `mpi_ranks` > 0: rank 0 of an MPI run over that many ranks (RunRunMpi).
+int RunRun(const RunCliOptions& o, int mpi_ranks = 0) {
+  if (o.mpi && mpi_ranks == 0) {
+    throw InputError("--mpi", "this shc was built without MPI (SHC_WITH_MPI=OFF); install libopenmpi-dev and "
+                              "rebuild, or run without --mpi (--shard i/N splits a campaign by hand)");
+  }
   // Everything that can be wrong with the input is checked before a database exists.
   const campaign::Campaign c = LoadOrThrow(o.spec);
   const campaign::Slice slice = ParseSlice(o);
   std::vector<Diagnostic> bad = campaign::ValidateSlice(slice, c.spec.flights);
+  if (o.mpi && o.threads != 0) {
+    bad.push_back({"", 0, 0, "--threads", "must be 0 with --mpi: each rank flies one flight at a time (one rank per core)"});
+  }
   if (o.threads < 0 || o.threads > 1024) bad.push_back({"", 0, 0, "--threads", "must be in [0, 1024]"});
   if (o.batch_rows < 1) bad.push_back({"", 0, 0, "--batch-rows", "must be >= 1"});
   if (!bad.empty()) throw InputError(bad);
@@ -213,6 +225,12 @@ int RunRun(const RunCliOptions& o) {
   options.stop = &g_stop;
   options.writer.batch_rows = o.batch_rows;
   options.trace_database = o.db;
+#if SHC_WITH_MPI
+  if (mpi_ranks > 0) {
+    options.threads = mpi_ranks;  // arena slot s flies on rank s
+    options.fly_task = campaign::RemoteFlyTask(c, context, mpi_ranks);
+  }
+#endif
   if (tty || o.progress) {
     options.on_progress = [tty](const campaign::Progress& p) { PrintProgress(p, tty); };
     options.progress_interval_s = tty ? 0.5 : 5.0;
@@ -443,6 +461,29 @@ int RunReplay(const ReplayOptions& o) {
   return match ? kExitOk : kExitInternal;
 }
 
+#if SHC_WITH_MPI
+// Every rank runs this. Rank 0 is the campaign run (and the one SQLite writer); the others fly
+// what it sends them (mpi_runner.h). An InputError on rank 0 stops the workers before any task.
+int RunRunMpi(const RunCliOptions& o) {
+  campaign::MpiSession session;
+  if (session.rank() != 0) {
+    std::optional<campaign::Campaign> c;
+    std::optional<FlightContext> context;
+    campaign::ServeFlights([&] {
+      c = LoadOrThrow(o.spec);
+      context = ContextOrThrow(*c);
+      return campaign::WorkerSetup{&*c, &*context};
+    });
+    return kExitOk;
+  }
+  struct StopGuard {
+    int ranks;
+    ~StopGuard() { campaign::StopWorkers(ranks); }
+  } stop_workers{session.size()};
+  return RunRun(o, session.size());
+}
+#endif
+
 // CLI11 callbacks return nothing; a non-zero code of a finished command (every resource of the
 // command already released) leaves through std::exit, which flushes stdio.
 void ExitIfNotOk(int code) {
@@ -476,7 +517,16 @@ void RegisterCampaignCommands(CLI::App& app) {
   run_cmd->add_option("--limit", run->limit, "Run only the first N flights of the spec");
   run_cmd->add_flag("--progress", run->progress, "Progress on stderr even when it is not a terminal");
   run_cmd->add_option("--batch-rows", run->batch_rows, "Rows per committed transaction")->default_val(256);
+  run_cmd->add_flag("--mpi", run->mpi,
+                    "Run under mpirun/srun: rank 0 writes --db, the other ranks fly the tasks it hands out "
+                    "(docs/SCALING.md)");
   run_cmd->callback([run] {
+#if SHC_WITH_MPI
+    if (run->mpi) {
+      ExitIfNotOk(RunRunMpi(*run));
+      return;
+    }
+#endif
     ExitIfNotOk(RunRun(*run));
   });
 
