@@ -19,3 +19,11 @@ if(TARGET shc::report AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/report_bench.cc)
   target_compile_definitions(shc_report_bench PRIVATE SHC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   shc_target_defaults(shc_report_bench)
 endif()
+
+# Merge benchmark (plain timed program): shard databases of a 10^5-flight campaign merged into one
+# (docs/SCALING.md).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/merge_bench.cc)
+  add_executable(shc_merge_bench merge_bench.cc)
+  target_link_libraries(shc_merge_bench PRIVATE shc::campaign)
+  shc_target_defaults(shc_merge_bench)
+endif()
