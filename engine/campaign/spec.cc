@@ -734,7 +734,7 @@ Result<CampaignSpec> ParseCampaignSpec(const std::string& text, const std::strin
   }
   if (const toml::table* t = top.Section("controller")) {
     Reader r(*t, file, "controller.", &errors);
-    std::string mode = "lmi";
+    std::string mode = "lqr";
     r.String("mode", &mode, false, {"lmi", "lqr"});
     spec.controller_mode = mode == "lqr" ? ControllerMode::kLqr : ControllerMode::kLmi;
     r.Finish();

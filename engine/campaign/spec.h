@@ -98,7 +98,9 @@ struct CampaignSpec {
   double max_attitude_rad = 1.0;                 ///< lost_control envelope
   double max_path_deviation_m = 15.0;
   TraceSpec traces;
-  ControllerMode controller_mode = ControllerMode::kLmi;
+  /// lqr by default: bit-exact replay is guaranteed for it; lmi designs are solved per process and
+  /// a replay can differ in the last bits when the solve history differs (issue #4 note).
+  ControllerMode controller_mode = ControllerMode::kLqr;
   /// Diagnoser configuration with the [fdd] overrides applied: on DiagnoserOptions{} after
   /// LoadCampaignSpec, on the model's fdd::DefaultDiagnoserOptions after LoadCampaign.
   fdd::DiagnoserOptions fdd_options;
