@@ -51,17 +51,6 @@ std::string FormatNumber(double value) {
   return std::string(buffer, result.ptr);
 }
 
-const char* TypeName(const toml::node& n) {
-  switch (n.type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a float";
-    case toml::node_type::boolean: return "a boolean";
-    default: return "a date/time";
-  }
-}
 
 std::optional<double> AsNumber(const toml::node& n) {
   if (const auto* f = n.as_floating_point()) return f->get();
@@ -112,7 +101,7 @@ class Reader {
     if (node == nullptr) return;
     const std::optional<double> v = AsNumber(*node);
     if (!v) {
-      Error(node, name, std::string("must be a number, got ") + TypeName(*node));
+      Error(node, name, std::string("must be a number, got ") + io::TomlTypeName(*node));
     } else if (!bounds.Contains(*v)) {
       Error(node, name, "must be in " + bounds.Describe() + " (got " + FormatNumber(*v) + ")");
     } else {
@@ -126,7 +115,7 @@ class Reader {
     if (node == nullptr) return;
     const auto* i = node->as_integer();
     if (i == nullptr) {
-      Error(node, name, std::string("must be an integer, got ") + TypeName(*node));
+      Error(node, name, std::string("must be an integer, got ") + io::TomlTypeName(*node));
     } else if (i->get() < min || i->get() > max) {
       Error(node, name, "must be in [" + std::to_string(min) + ", " + std::to_string(max) +
                             "] (got " + std::to_string(i->get()) + ")");
@@ -142,7 +131,7 @@ class Reader {
     if (node == nullptr) return;
     const auto* s = node->as_string();
     if (s == nullptr) {
-      Error(node, name, std::string("must be a string, got ") + TypeName(*node));
+      Error(node, name, std::string("must be a string, got ") + io::TomlTypeName(*node));
     } else if (s->get().empty()) {
       Error(node, name, "must not be empty");
     } else if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), s->get()) == allowed.end()) {
@@ -177,7 +166,7 @@ class Reader {
     const toml::node* node = Get(name, false);
     if (node == nullptr) return nullptr;
     if (!node->is_table()) {
-      Error(node, name, std::string("must be a table, got ") + TypeName(*node));
+      Error(node, name, std::string("must be a table, got ") + io::TomlTypeName(*node));
       return nullptr;
     }
     return node->as_table();
@@ -270,7 +259,7 @@ void ReadDispersion(Reader* reader, const char* name, Dispersion* out, const Par
               c.values.emplace_back(name_node->get());
             } else {
               sub.Error(&e, "values[" + std::to_string(k) + "]",
-                        std::string("must be a number or a string, got ") + TypeName(e));
+                        std::string("must be a number or a string, got ") + io::TomlTypeName(e));
             }
           }
         }
@@ -295,7 +284,7 @@ void ReadDispersion(Reader* reader, const char* name, Dispersion* out, const Par
     sub.Finish();
   } else {
     reader->Error(node, name, std::string("must be a number, a name or a dispersion table "
-                                          "{ dist = ... }, got ") + TypeName(*node));
+                                          "{ dist = ... }, got ") + io::TomlTypeName(*node));
     return;
   }
   if (errors->size() != errors_before) return;
@@ -412,7 +401,7 @@ void ReadCampaignSection(Reader* r, const std::string& base_directory, CampaignS
         }
         if (arm < 0) {
           r->Error(&e, key, std::string("must be one of shc, reconfig_only, no_ftc, oracle_fdd (got ") +
-                                (s != nullptr ? "\"" + s->get() + "\"" : std::string(TypeName(e))) + ")");
+                                (s != nullptr ? "\"" + s->get() + "\"" : std::string(io::TomlTypeName(e))) + ")");
         } else if (std::find(spec->arms.begin(), spec->arms.end(), static_cast<Arm>(arm)) != spec->arms.end()) {
           r->Error(&e, key, "arm \"" + s->get() + "\" appears twice");
         } else {

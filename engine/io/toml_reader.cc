@@ -24,7 +24,9 @@ std::string DescribeRange(model::Range r) {
   return "must be finite";
 }
 
-const char* TypeName(const toml::node& n) {
+}  // namespace
+
+const char* TomlTypeName(const toml::node& n) {
   switch (n.type()) {
     case toml::node_type::table: return "a table";
     case toml::node_type::array: return "an array";
@@ -35,8 +37,6 @@ const char* TypeName(const toml::node& n) {
     default: return "a date/time";
   }
 }
-
-}  // namespace
 
 StrictTomlReader::StrictTomlReader(const toml::table& table, std::string file, std::string prefix,
                                    std::vector<Diagnostic>* errors, bool allow_missing)
@@ -67,7 +67,7 @@ const toml::table* StrictTomlReader::SubTable(const char* name) {
   const toml::node* node = Lookup(name);
   if (node == nullptr) return nullptr;
   if (!node->is_table()) {
-    Error(node, prefix_ + name, std::string("must be a table, got ") + TypeName(*node));
+    Error(node, prefix_ + name, std::string("must be a table, got ") + TomlTypeName(*node));
     return nullptr;
   }
   return node->as_table();
@@ -88,7 +88,7 @@ void StrictTomlReader::Field(const char* name, double* value, model::Range range
   } else if (const auto* i = node->as_integer()) {
     v = static_cast<double>(i->get());
   } else {
-    Error(node, prefix_ + name, std::string("must be a number, got ") + TypeName(*node));
+    Error(node, prefix_ + name, std::string("must be a number, got ") + TomlTypeName(*node));
     return;
   }
   if (CheckRange(node, name, v, range)) *value = v;
@@ -99,7 +99,7 @@ void StrictTomlReader::Integer(const char* name, int* value, int min, int max) {
   if (node == nullptr) return;
   const auto* i = node->as_integer();
   if (i == nullptr) {
-    Error(node, prefix_ + name, std::string("must be an integer, got ") + TypeName(*node));
+    Error(node, prefix_ + name, std::string("must be an integer, got ") + TomlTypeName(*node));
     return;
   }
   const long long v = i->get();
@@ -116,7 +116,7 @@ void StrictTomlReader::Flag(const char* name, bool* value) {
   if (node == nullptr) return;
   const auto* b = node->as_boolean();
   if (b == nullptr) {
-    Error(node, prefix_ + name, std::string("must be true or false, got ") + TypeName(*node));
+    Error(node, prefix_ + name, std::string("must be true or false, got ") + TomlTypeName(*node));
     return;
   }
   *value = b->get();
@@ -127,7 +127,7 @@ void StrictTomlReader::String(const char* name, std::string* value) {
   if (node == nullptr) return;
   const auto* s = node->as_string();
   if (s == nullptr) {
-    Error(node, prefix_ + name, std::string("must be a string, got ") + TypeName(*node));
+    Error(node, prefix_ + name, std::string("must be a string, got ") + TomlTypeName(*node));
     return;
   }
   if (s->get().empty()) {
@@ -142,7 +142,7 @@ void StrictTomlReader::TableImpl(const char* name, double* values, std::size_t n
   if (node == nullptr) return;
   const toml::array* arr = node->as_array();
   if (arr == nullptr) {
-    Error(node, prefix_ + name, std::string("must be an array of numbers, got ") + TypeName(*node));
+    Error(node, prefix_ + name, std::string("must be an array of numbers, got ") + TomlTypeName(*node));
     return;
   }
   if (arr->size() != n) {
@@ -159,7 +159,7 @@ void StrictTomlReader::TableImpl(const char* name, double* values, std::size_t n
     } else if (const auto* i = e.as_integer()) {
       v = static_cast<double>(i->get());
     } else {
-      Error(&e, prefix_ + key, std::string("must be a number, got ") + TypeName(e));
+      Error(&e, prefix_ + key, std::string("must be a number, got ") + TomlTypeName(e));
       continue;
     }
     if (CheckRange(&e, key.c_str(), v, range)) values[k] = v;

@@ -61,6 +61,9 @@ class StrictTomlReader {
   std::set<std::string> seen_;
 };
 
+/// "a table", "an array", "a string", "an integer", "a float", "a boolean" or "a date/time".
+const char* TomlTypeName(const toml::node& node);
+
 /// Parses a TOML file; syntax errors become one diagnostic with the parser's position.
 Result<toml::table> ParseTomlFile(const std::string& path);
 
