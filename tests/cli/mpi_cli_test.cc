@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/cli_db.h"
 #include "tests/support/run_command.h"
 
 namespace shc {
@@ -35,24 +36,9 @@ std::string WriteSpec(const std::string& dir, int flights) {
   return path;
 }
 
-std::string Hash(const std::string& db) {
-  const test::CommandResult r = test::Run(kShc + " campaign hash " + db);
-  EXPECT_EQ(r.exit_code, 0) << r.err;
-  return r.out;
-}
+std::string Hash(const std::string& db) { return test::CliContentHash(kShc, db); }
 
-std::int64_t Count(const std::string& db, const std::string& sql) {
-  sqlite3* handle = nullptr;
-  EXPECT_EQ(sqlite3_open_v2(db.c_str(), &handle, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
-  sqlite3_stmt* stmt = nullptr;
-  std::int64_t n = -1;
-  if (sqlite3_prepare_v2(handle, sql.c_str(), -1, &stmt, nullptr) == SQLITE_OK && sqlite3_step(stmt) == SQLITE_ROW) {
-    n = sqlite3_column_int64(stmt, 0);
-  }
-  sqlite3_finalize(stmt);
-  sqlite3_close(handle);
-  return n;
-}
+std::int64_t Count(const std::string& db, const std::string& sql) { return test::QueryInt(db, sql); }
 
 test::CommandResult RunMpi(int ranks, const std::string& args) {
   return test::Run(kMpirun + " -np " + std::to_string(ranks) + " " + kShc + " campaign run " + args + " --mpi");
