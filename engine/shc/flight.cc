@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <set>
 
 #include "engine/common/check.h"
@@ -12,6 +13,7 @@
 #include "engine/model/canonical.h"
 #include "engine/model/plant.h"
 #include "engine/model/sensors.h"
+#include "engine/planning/path.h"
 
 namespace shc {
 namespace {
@@ -33,19 +35,6 @@ std::vector<Vector3d> ReferencesAlong(const std::vector<Vector3d>& path, double 
     for (int k = 1; k <= n; ++k) refs.push_back(a + (b - a) * (static_cast<double>(k) / n));
   }
   return refs;
-}
-
-// Distance from p to the polyline.
-double DistanceToPath(const std::vector<Vector3d>& path, const Vector3d& p) {
-  if (path.size() == 1) return (p - path.front()).norm();
-  double best = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 1; i < path.size(); ++i) {
-    const Vector3d a = path[i - 1], d = path[i] - a;
-    const double len2 = d.squaredNorm();
-    const double s = len2 > 0 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
-    best = std::min(best, (p - (a + s * d)).norm());
-  }
-  return best;
 }
 
 Vector<5> TrueEffectiveness(const model::ActuatorFault& f) {
@@ -298,6 +287,10 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm) 
   std::size_t leg = 0;
   const double switch_radius = 0.5 * spec.scene.reference_spacing_m;
   const Vector3d goal = spec.scene.path.back();
+  // The path as a polyline (a one-node scene is a point: its distance is to the goal).
+  const std::optional<planning::Polyline> path =
+      spec.scene.path.size() >= 2 ? std::optional<planning::Polyline>(planning::Polyline(spec.scene.path))
+                                  : std::nullopt;
 
   // Deviation of the estimate about a leg's centre: [xh − x_c; e] − equilibrium.
   auto deviation = [&](const fdd::State& estimate, const Leg& l, const Vector<4>& e) {
@@ -343,7 +336,8 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm) 
       r.message = "attitude or rotor-speed envelope exceeded";
       break;
     }
-    const double path_deviation = DistanceToPath(spec.scene.path, position);
+    const double path_deviation =
+        path ? (path->PointAt(path->Project(position)) - position).norm() : (position - goal).norm();
     max_tracking = std::max(max_tracking, path_deviation);
     if (path_deviation > spec.max_path_deviation_m) {
       outcome = FlightOutcome::kLostControl;

@@ -83,8 +83,8 @@ struct ControllerDesign {
 /// it at start (Λ = 1) and at reconfiguration. Must be thread-safe if flights run in parallel.
 using ControllerProvider = std::function<ControllerDesign(const Vector<5>& effectiveness)>;
 
-/// Plain LQR (DARE) on the extended system with the given weights: the provider used until the
-/// LMI controller library is wired (and by the lqr tests).
+/// Plain LQR (DARE) on the extended system with the given weights: the controllers of
+/// `[controller] mode = "lqr"` (no library).
 ControllerProvider MakeLqrProvider(const model::DesignModel& design, const ControllerWeights& weights);
 
 /// Built once per campaign and shared read-only by every flight.
