@@ -123,13 +123,14 @@ CREATE TABLE trace (
 CREATE TABLE synthesis (
   key              TEXT PRIMARY KEY,
   actuator         INTEGER NOT NULL CHECK (actuator BETWEEN -1 AND 3),
-  lambda_bucket    INTEGER NOT NULL,
-  bias_bucket      INTEGER NOT NULL,
-  clearance_bucket INTEGER NOT NULL,
+  lambda_bucket    INTEGER NOT NULL,         -- λ̂ bucket (rounded down) in units of 1e-4
+  bias_bucket      INTEGER NOT NULL,         -- ū bucket in units of 1e-4
+  clearance_bucket INTEGER NOT NULL,         -- clearance bucket [1e-4 m]; -1 = no obstacle
   model_hash       TEXT NOT NULL,
   objective        REAL,                     -- LMI objective; NULL if infeasible
   margins_json     TEXT NOT NULL,            -- certificate margins (min eig P, Lyapunov, ...)
-  matrices_json    TEXT NOT NULL,            -- K, P, ... as arrays of rows
+  matrices_json    TEXT NOT NULL,            -- the whole design (K, G, Ec, P, Qr, ... as arrays of
+                                             -- rows; control::SerializeEntry), replayed exactly
   created_at       TEXT NOT NULL
 ) STRICT;
 

@@ -795,4 +795,93 @@ Result<MergeSummary> Merge(const std::vector<std::string>& inputs, const std::st
   return summary;
 }
 
+// ---- the synthesis table --------------------------------------------------------------------------
+
+namespace {
+
+// Bucket value in units of 1e-4 (the key prints them with 4 decimals); −1 for "no obstacle".
+std::int64_t BucketUnits(double v) { return std::isfinite(v) ? std::llround(v * 1e4) : -1; }
+
+// "model=<hash>;..." → "<hash>".
+std::string ModelHashOfKey(const std::string& key) {
+  constexpr std::string_view kPrefix = "model=";
+  if (key.rfind(kPrefix, 0) != 0) return "";
+  const std::size_t end = key.find(';');
+  return key.substr(kPrefix.size(), end == std::string::npos ? std::string::npos : end - kPrefix.size());
+}
+
+}  // namespace
+
+SqliteControllerStore::SqliteControllerStore(std::string path, std::unique_ptr<SqliteStore> store,
+                                             bool read_only)
+    : path_(std::move(path)), store_(std::move(store)), read_only_(read_only) {}
+
+SqliteControllerStore::~SqliteControllerStore() = default;
+
+Result<std::unique_ptr<SqliteControllerStore>> SqliteControllerStore::Open(const std::string& path,
+                                                                           bool read_only,
+                                                                           const StoreOptions& options) {
+  StoreOptions o = options;
+  o.read_only = read_only;
+  Result<std::unique_ptr<SqliteStore>> opened = SqliteStore::Open(path, o);
+  if (!opened.ok()) return opened.errors();
+  return std::unique_ptr<SqliteControllerStore>(
+      new SqliteControllerStore(path, std::move(opened).value(), read_only));
+}
+
+std::optional<std::string> SqliteControllerStore::Load(const std::string& key) {
+  std::lock_guard lock(mutex_);
+  Statement s(store_->db_, "SELECT matrices_json FROM synthesis WHERE key = ?1");
+  if (!s.ok()) return std::nullopt;
+  sqlite3_bind_text(s.get(), 1, key.c_str(), -1, SQLITE_TRANSIENT);
+  if (s.Step() != SQLITE_ROW) return std::nullopt;
+  return ColumnText(s.get(), 0);
+}
+
+void SqliteControllerStore::Save(const control::LibraryEntry& entry, const std::string& serialized) {
+  if (read_only_) return;
+  std::lock_guard lock(mutex_);
+  Statement s(store_->db_,
+              "INSERT OR IGNORE INTO synthesis (key, actuator, lambda_bucket, bias_bucket, "
+              "clearance_bucket, model_hash, objective, margins_json, matrices_json, created_at) "
+              "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)");
+  std::string error = s.error();
+  if (s.ok()) {
+    const std::string model_hash = ModelHashOfKey(entry.key);
+    const std::string margins = control::SerializeCertificate(entry.result.certificate);
+    const std::string created_at = NowUtc();
+    sqlite3_bind_text(s.get(), 1, entry.key.c_str(), -1, SQLITE_TRANSIENT);
+    sqlite3_bind_int64(s.get(), 2, entry.bucket.actuator);
+    sqlite3_bind_int64(s.get(), 3, BucketUnits(entry.bucket.effectiveness));
+    sqlite3_bind_int64(s.get(), 4, BucketUnits(entry.bucket.bias));
+    sqlite3_bind_int64(s.get(), 5, BucketUnits(entry.bucket.clearance_m));
+    sqlite3_bind_text(s.get(), 6, model_hash.c_str(), -1, SQLITE_TRANSIENT);
+    if (entry.ok() && std::isfinite(entry.result.objective)) {
+      sqlite3_bind_double(s.get(), 7, entry.result.objective);
+    } else {
+      sqlite3_bind_null(s.get(), 7);
+    }
+    sqlite3_bind_text(s.get(), 8, margins.c_str(), -1, SQLITE_TRANSIENT);
+    sqlite3_bind_text(s.get(), 9, serialized.c_str(), -1, SQLITE_TRANSIENT);
+    sqlite3_bind_text(s.get(), 10, created_at.c_str(), -1, SQLITE_TRANSIENT);
+    if (s.Step() != SQLITE_DONE) error = s.error();
+  }
+  if (!error.empty() && error_.empty()) {
+    error_ = path_ + ": cannot store the design '" + entry.key + "' in the synthesis table: " + error;
+  }
+}
+
+Result<std::int64_t> SqliteControllerStore::Rows() {
+  std::lock_guard lock(mutex_);
+  std::int64_t n = 0;
+  std::string error;
+  if (!QueryInt(store_->db_, "SELECT COUNT(*) FROM synthesis", &n, &error)) return Errors(path_, error);
+  return n;
+}
+
+std::string SqliteControllerStore::error() const {
+  std::lock_guard lock(mutex_);
+  return error_;
+}
+
 }  // namespace shc::campaign

@@ -12,12 +12,14 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <set>
 #include <string>
 #include <vector>
 
 #include "engine/common/result.h"
+#include "engine/control/controller_library.h"
 #include "engine/shc/flight_record.h"
 
 struct sqlite3;
@@ -139,6 +141,7 @@ class SqliteStore final : public ResultSink {
   Result<std::string> ContentHash();
 
  private:
+  friend class SqliteControllerStore;
   SqliteStore(std::string path, sqlite3* db, StoreOptions options);
   Status Prepare();
   Status LoadCampaign();
@@ -151,6 +154,48 @@ class SqliteStore final : public ResultSink {
   std::int64_t campaign_id_ = 0;
   sqlite3_stmt* insert_ = nullptr;
   bool in_transaction_ = false;
+};
+
+/// The `synthesis` table of a results database as the controller library's persistent store
+/// (control::ControllerStore): a campaign solves each distinct LMI once across processes, shards
+/// and resumes, and `shc replay` flies a stored flight with the very designs the run used (a
+/// re-solve can differ in the last bits).
+///
+/// Row: the library key, the bucket as integers in units of 1e-4 (λ̂, ū, clearance; clearance −1 =
+/// no obstacle), the model hash (from the key), the LMI objective (NULL unless the design is
+/// verified), the certificate margins (JSON) and the whole entry (control::SerializeEntry) in
+/// matrices_json. A row is written once (INSERT OR IGNORE: the first design of a key wins).
+///
+/// Uses its own connection (WAL lets it write between the BatchWriter's short batches, waiting up
+/// to StoreOptions::busy_timeout_ms for a lock). Thread-safe: one mutex around the connection.
+/// Load never fails loudly: a missing, unreadable or unparsable row is "not stored" and the library
+/// solves; a failed Save is kept as error() for the caller to report (the flight goes on).
+class SqliteControllerStore final : public control::ControllerStore {
+ public:
+  /// Opens the existing results database at `path` (Open's checks). `read_only`: Save is ignored
+  /// (replay must not change the database it checks against).
+  static Result<std::unique_ptr<SqliteControllerStore>> Open(const std::string& path, bool read_only,
+                                                             const StoreOptions& options = {});
+  ~SqliteControllerStore() override;
+  SqliteControllerStore(const SqliteControllerStore&) = delete;
+  SqliteControllerStore& operator=(const SqliteControllerStore&) = delete;
+
+  std::optional<std::string> Load(const std::string& key) override;
+  void Save(const control::LibraryEntry& entry, const std::string& serialized) override;
+
+  /// Rows in the table now.
+  Result<std::int64_t> Rows();
+  /// The first failure of Save, "" if none.
+  std::string error() const;
+
+ private:
+  SqliteControllerStore(std::string path, std::unique_ptr<SqliteStore> store, bool read_only);
+
+  std::string path_;
+  std::unique_ptr<SqliteStore> store_;  // owns the connection (identity and version checked)
+  bool read_only_;
+  mutable std::mutex mutex_;
+  std::string error_;
 };
 
 /// Content hash of the flight results of the database at `path`: 16 hex digits of FNV-1a 64

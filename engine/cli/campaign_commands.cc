@@ -54,22 +54,41 @@ campaign::Campaign LoadOrThrow(const std::string& path) {
   return std::move(c).value();
 }
 
-FlightContext ContextOrThrow(const campaign::Campaign& c) {
+// The flight context without the controller library (a failed trim is bad input: exit 2).
+FlightContext BaseContextOrThrow(const campaign::Campaign& c) {
   FlightContext context = MakeFlightContext(c.params, c.lnn);
   if (!context.trim.converged) {
     throw std::runtime_error("hover trim of model '" + c.model_name + "' did not converge");
   }
-  if (c.spec.controller_mode == campaign::ControllerMode::kLmi) {
-    // One library per process, shared by every flight (thread-safe; solves are serialised by
-    // the CSDP lock). The CLI owns the clock: numerical modules read none.
-    control::LibraryOptions options;
-    options.clock_ms = [] {
-      return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
-    };
-    UseControllerLibrary(&context, std::make_shared<control::ControllerLibrary>(
-                                       control::MakeHoverDesignBasis(c.params), options));
-  }
   return context;
+}
+
+// In `lmi` mode: one library per process, shared by every flight (thread-safe; solves are
+// serialised by the CSDP lock), persisted in `store` if given (the results database's synthesis
+// table). The CLI owns the clock: numerical modules read none.
+void AddControllerLibrary(FlightContext* context, const campaign::Campaign& c, control::ControllerStore* store) {
+  if (c.spec.controller_mode != campaign::ControllerMode::kLmi) return;
+  control::LibraryOptions options;
+  options.clock_ms = [] {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  };
+  UseControllerLibrary(context, std::make_shared<control::ControllerLibrary>(
+                                    control::MakeHoverDesignBasis(c.params), options, store));
+}
+
+// `store` must outlive the context.
+FlightContext ContextOrThrow(const campaign::Campaign& c, control::ControllerStore* store = nullptr) {
+  FlightContext context = BaseContextOrThrow(c);
+  AddControllerLibrary(&context, c, store);
+  return context;
+}
+
+// The synthesis table of the results database `db` as the library's store.
+std::unique_ptr<campaign::SqliteControllerStore> SynthesisStoreOrThrow(const std::string& db, bool read_only) {
+  Result<std::unique_ptr<campaign::SqliteControllerStore>> opened =
+      campaign::SqliteControllerStore::Open(db, read_only);
+  if (!opened.ok()) throw InputError(opened.errors());
+  return std::move(opened).value();
 }
 
 Arm ArmOrThrow(const std::string& name, const campaign::CampaignSpec& spec) {
@@ -210,12 +229,16 @@ int RunRun(const RunCliOptions& o, int mpi_ranks = 0) {
     std::vector<Diagnostic> differ = campaign::CompareCampaigns(store->campaign(), o.db, info, o.spec);
     if (!differ.empty()) throw InputError(differ);
   }
-  const FlightContext context = ContextOrThrow(c);  // before Create: a failed trim leaves no file
+  FlightContext context = BaseContextOrThrow(c);  // before Create: a failed trim leaves no file
   if (!store) {
     Result<std::unique_ptr<campaign::SqliteStore>> created = campaign::SqliteStore::Create(o.db, info);
     if (!created.ok()) throw InputError(created.errors());
     store = std::move(created).value();
   }
+  // Designs solved once per campaign database: a resumed run, a shard and a replay reuse them.
+  std::unique_ptr<campaign::SqliteControllerStore> designs;
+  if (c.spec.controller_mode == campaign::ControllerMode::kLmi) designs = SynthesisStoreOrThrow(o.db, false);
+  AddControllerLibrary(&context, c, designs.get());
 
   const bool tty = ::isatty(STDERR_FILENO) != 0;
   campaign::RunOptions options;
@@ -250,6 +273,9 @@ int RunRun(const RunCliOptions& o, int mpi_ranks = 0) {
     return kExitInternal;
   }
   const campaign::RunSummary& s = run.value();
+  if (designs && !designs->error().empty()) {
+    std::fprintf(stderr, "warning: %s (later runs and replays solve that design again)\n", designs->error().c_str());
+  }
   std::string tally;
   for (const auto& [name, n] : s.outcomes) tally += " " + name + " " + std::to_string(n);
   std::fprintf(stderr, "%s: %lld of %lld tasks flown in %.1f s (%lld already committed), %lld traces;%s\n",
@@ -431,7 +457,10 @@ int RunReplay(const ReplayOptions& o) {
                                      " in " + o.db);
   }
   const FlightRecord& stored = *row.value();
-  const FlightContext context = ContextOrThrow(*c);
+  // The designs the run stored (read only): the replay flies the very controllers of the row.
+  std::unique_ptr<campaign::SqliteControllerStore> designs;
+  if (c->spec.controller_mode == campaign::ControllerMode::kLmi) designs = SynthesisStoreOrThrow(o.db, true);
+  const FlightContext context = ContextOrThrow(*c, designs.get());
   const campaign::Design design = campaign::MakeDesign(c->spec);
   const FlightResult replayed =
       campaign::FlyTask(*c, design, context, o.flight, arm, o.trace.empty() ? 0 : c->spec.traces.every);

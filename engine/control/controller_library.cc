@@ -76,7 +76,22 @@ double ClearanceFromJson(double c) {
   return c < 0.0 ? std::numeric_limits<double>::infinity() : c;
 }
 
+nlohmann::json CertificateToJson(const Certificate& c) {
+  return {{"block_names", c.block_names},
+          {"block_margins", c.block_margins},
+          {"spectral_radius", c.spectral_radius},
+          {"max_inclusion", c.max_inclusion},
+          {"max_reference_excess", c.max_reference_excess},
+          {"sampled_num_samples", c.sampled.num_samples},
+          {"sampled_saturating_share", c.sampled.saturating_share},
+          {"sampled_max_next_value", c.sampled.max_next_value},
+          {"sampled_max_decrease_excess", c.sampled.max_decrease_excess},
+          {"sampled_num_violations", c.sampled.num_violations}};
+}
+
 }  // namespace
+
+std::string SerializeCertificate(const Certificate& certificate) { return CertificateToJson(certificate).dump(); }
 
 std::string SerializeEntry(const LibraryEntry& e) {
   const AntiWindupResult& r = e.result;
@@ -98,17 +113,7 @@ std::string SerializeEntry(const LibraryEntry& e) {
   j["sdp_status"] = ToString(r.sdp_status);
   j["solver_code"] = r.solver_code;
   j["solver_converged"] = r.solver_converged;
-  const Certificate& c = r.certificate;
-  j["certificate"] = {{"block_names", c.block_names},
-                      {"block_margins", c.block_margins},
-                      {"spectral_radius", c.spectral_radius},
-                      {"max_inclusion", c.max_inclusion},
-                      {"max_reference_excess", c.max_reference_excess},
-                      {"sampled_num_samples", c.sampled.num_samples},
-                      {"sampled_saturating_share", c.sampled.saturating_share},
-                      {"sampled_max_next_value", c.sampled.max_next_value},
-                      {"sampled_max_decrease_excess", c.sampled.max_decrease_excess},
-                      {"sampled_num_violations", c.sampled.num_violations}};
+  j["certificate"] = CertificateToJson(r.certificate);
   j["K"] = ToJson(r.K);
   j["G"] = ToJson(r.G);
   j["Ec"] = ToJson(r.Ec);

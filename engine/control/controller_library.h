@@ -79,6 +79,8 @@ struct LibraryEntry {
 /// Serialisation of an entry's design (JSON text; doubles round-trip exactly). The extended
 /// system is not serialised (rebuilt from the basis).
 std::string SerializeEntry(const LibraryEntry& entry);
+/// The certificate margins alone, as the "certificate" object of SerializeEntry.
+std::string SerializeCertificate(const Certificate& certificate);
 /// Parses SerializeEntry's text; std::nullopt if malformed.
 std::optional<LibraryEntry> ParseEntry(const std::string& text);
 

@@ -430,5 +430,68 @@ TEST(MergeTest, RefusesDuplicateFlightsAndLeavesNoOutput) {
   EXPECT_FALSE(Merge({}, dir + "/x.sqlite").ok());
 }
 
+// ---- the synthesis table as the controller library's store -------------------------------------
+
+control::LibraryEntry TestEntry(const std::string& key, double objective_offset) {
+  control::LibraryEntry e;
+  e.key = key;
+  e.bucket = control::DesignRequest{1, 0.35, -0.05, 1.25};
+  e.obstacle_active = true;
+  e.saturation_levels = VectorXd::Constant(5, 0.6);
+  e.result.outcome = control::AntiWindupOutcome::kSuccess;
+  e.result.eta = 1.0 / 3.0 + objective_offset;
+  e.result.objective = e.result.eta;
+  e.result.K = MatrixXd::Constant(5, 18, std::nextafter(0.1, 1.0));
+  e.result.P = MatrixXd::Identity(18, 18) * (2.0 / 3.0);
+  e.result.certificate.block_names = {"decrease", "inclusion"};
+  e.result.certificate.block_margins = {1e-14, 0.0117};
+  return e;
+}
+
+TEST(SynthesisStoreTest, SavedDesignsLoadByKeyOnceAndReadOnlyWritesNothing) {
+  const std::string dir = shc::test::FreshDirectory("store_synthesis");
+  const std::string db = dir + "/c.sqlite";
+  WriteDatabase(db, MakeRecords(3, {"shc"}), 10);
+  const std::string key = "model=03a5c0562207937f;setup=x;actuator=right;lambda=0.3500;bias=-0.0500;clearance=1.2500";
+  {
+    Result<std::unique_ptr<SqliteControllerStore>> store = SqliteControllerStore::Open(db, false);
+    ASSERT_TRUE(store.ok()) << Joined(store.errors());
+    EXPECT_FALSE(store.value()->Load(key).has_value());
+    const control::LibraryEntry entry = TestEntry(key, 0.0);
+    store.value()->Save(entry, control::SerializeEntry(entry));
+    // The first design of a key wins (a second process solving the same key stores nothing).
+    const control::LibraryEntry other = TestEntry(key, 1.0);
+    store.value()->Save(other, control::SerializeEntry(other));
+    EXPECT_EQ(store.value()->error(), "");
+    EXPECT_EQ(store.value()->Rows().value(), 1);
+    const std::optional<std::string> text = store.value()->Load(key);
+    ASSERT_TRUE(text.has_value());
+    EXPECT_EQ(*text, control::SerializeEntry(entry));
+    const std::optional<control::LibraryEntry> parsed = control::ParseEntry(*text);
+    ASSERT_TRUE(parsed.has_value());
+    EXPECT_EQ(parsed->result.K, entry.result.K);  // bit for bit
+    EXPECT_EQ(parsed->result.eta, entry.result.eta);
+  }
+  // The columns say what the design is, for a sqlite3 user.
+  EXPECT_EQ(RawQuery(db, "SELECT actuator || ' ' || lambda_bucket || ' ' || bias_bucket || ' ' || "
+                         "clearance_bucket || ' ' || model_hash FROM synthesis"),
+            "1 3500 -500 12500 03a5c0562207937f");
+  EXPECT_EQ(RawQuery(db, "SELECT objective FROM synthesis"), "0.333333333333333");
+  EXPECT_EQ(RawQuery(db, "SELECT json_extract(margins_json, '$.block_margins[1]') FROM synthesis"), "0.0117");
+
+  Result<std::unique_ptr<SqliteControllerStore>> reader = SqliteControllerStore::Open(db, true);
+  ASSERT_TRUE(reader.ok()) << Joined(reader.errors());
+  EXPECT_TRUE(reader.value()->Load(key).has_value());
+  const control::LibraryEntry fresh = TestEntry(key + "x", 0.0);
+  reader.value()->Save(fresh, control::SerializeEntry(fresh));
+  EXPECT_EQ(reader.value()->Rows().value(), 1);
+  EXPECT_EQ(reader.value()->error(), "");
+
+  // Not a results database: the same refusal as the flight store, naming the file.
+  Result<std::unique_ptr<SqliteControllerStore>> missing = SqliteControllerStore::Open(dir + "/none.sqlite", true);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(Joined(missing.errors()).find("none.sqlite"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace shc::campaign

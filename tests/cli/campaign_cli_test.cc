@@ -321,6 +321,44 @@ TEST(CampaignCliTest, ReplayOfTwentyRandomFlightsMatchesTheirRows) {
   EXPECT_EQ(test::Run(kShc + " replay " + db + " --flight 3 --arm shc").exit_code, 1);
 }
 
+// lmi mode: every design the campaign solved is in the synthesis table once; a resumed run and a
+// replay fly with the stored designs (no solve: synthesis_ms 0) and give the same bits.
+TEST(CampaignCliTest, LmiDesignsArePersistedAndReusedByResumeAndReplay) {
+  const std::string dir = test::FreshDirectory("campaign_lmi_store");
+  WriteFile(dir + "/spec.toml", SmallSpec(6, "[controller]\nmode = \"lmi\"\n"));
+  const std::string db = dir + "/out.sqlite";
+  const test::CommandResult run = test::Run(kShc + " campaign run " + dir + "/spec.toml --db " + db + " --threads 2");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const std::string reference = Hash(db);
+  const std::int64_t designs = Count(db, "SELECT COUNT(*) FROM synthesis");
+  EXPECT_GE(Count(db, "SELECT COUNT(*) FROM synthesis WHERE actuator = -1"), 1);  // the healthy design
+  EXPECT_GE(Count(db, "SELECT COUNT(*) FROM synthesis WHERE actuator >= 0"), 1)   // some post-fault design
+      << "the spec should reconfigure at least one flight";
+  EXPECT_GT(Count(db, "SELECT COUNT(*) FROM flight WHERE synthesis_ms > 0"), 0);
+
+  // Lose the second half of the flights, as a crash would, and resume: the designs come from the table.
+  sqlite3* handle = nullptr;
+  ASSERT_EQ(sqlite3_open(db.c_str(), &handle), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(handle, "DELETE FROM flight WHERE flight_index >= 3", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(handle);
+  const test::CommandResult resumed =
+      test::Run(kShc + " campaign run " + dir + "/spec.toml --db " + db + " --threads 2 --resume");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_EQ(Hash(db), reference);
+  EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM flight WHERE flight_index >= 3 AND synthesis_ms > 0"), 0);
+  EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM synthesis"), designs);
+
+  for (int i = 0; i < 6; ++i) {
+    for (const char* arm : {"shc", "no_ftc"}) {
+      const test::CommandResult r = test::Run(kShc + " replay " + db + " --flight " + std::to_string(i) + " --arm " +
+                                              arm + " --json");
+      ASSERT_EQ(r.exit_code, 0) << "flight " << i << " " << arm << ": " << r.out << r.err;
+      EXPECT_EQ(nlohmann::json::parse(r.out)["replayed"]["synthesis_ms"].get<double>(), 0.0);
+    }
+  }
+  EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM synthesis"), designs);  // replay writes nothing
+}
+
 TEST(CampaignCliTest, FlyPrintsTheRecordAndHonoursFaultOverride) {
   const std::string dir = test::FreshDirectory("campaign_fly");
   WriteFile(dir + "/spec.toml", SmallSpec(4));

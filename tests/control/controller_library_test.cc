@@ -133,6 +133,25 @@ TEST_F(ControllerLibraryTest, StoredDesignsRoundTripAndAreNotSolvedAgain) {
   EXPECT_EQ(loaded->system.A, solved->system.A);
 }
 
+// A design is a pure function of its bucket: what the process solved before (another fault, in
+// another library) does not change a single bit (the campaign hash across thread counts and the
+// replay of a stored flight rely on it).
+TEST_F(ControllerLibraryTest, ADesignDoesNotDependOnTheSolvesBeforeIt) {
+  ControllerLibrary first(*basis_);
+  const auto alone = first.Get(LeftFault(0.6));
+  ASSERT_TRUE(alone->ok());
+  ControllerLibrary second(*basis_);
+  ASSERT_TRUE(second.Get(DesignRequest{}).get()->ok());
+  ASSERT_TRUE(second.Get(DesignRequest{3, 0.7, 0.0, 2.0}).get() != nullptr);
+  const auto after = second.Get(LeftFault(0.6));
+  ASSERT_TRUE(after->ok());
+  EXPECT_EQ(after->result.K, alone->result.K);
+  EXPECT_EQ(after->result.P, alone->result.P);
+  EXPECT_EQ(after->result.Qr, alone->result.Qr);
+  EXPECT_EQ(after->result.G, alone->result.G);
+  EXPECT_EQ(after->result.Ec, alone->result.Ec);
+}
+
 TEST_F(ControllerLibraryTest, UnholdableFaultIsCachedAsInfeasible) {
   ControllerLibrary library(*basis_);
   const auto entry = library.Get(LeftFault(0.2));  // v_eq = 0.364 / 0.2 > 1
