@@ -22,6 +22,7 @@
 #include "engine/campaign/runner.h"
 #include "engine/campaign/spec.h"
 #include "engine/campaign/store.h"
+#include "engine/cli/campaign_context.h"
 #include "engine/cli/cli_common.h"
 #include "engine/cli/flight_plot.h"
 #include "engine/control/controller_library.h"
@@ -48,49 +49,6 @@ CLI::App* GetOrAddCampaignCommand(CLI::App& app) {
   return campaign;
 }
 
-campaign::Campaign LoadOrThrow(const std::string& path) {
-  Result<campaign::Campaign> c = campaign::LoadCampaign(path);
-  if (!c.ok()) throw InputError(c.errors());
-  return std::move(c).value();
-}
-
-// The flight context without the controller library (a failed trim is bad input: exit 2).
-FlightContext BaseContextOrThrow(const campaign::Campaign& c) {
-  FlightContext context = MakeFlightContext(c.params, c.lnn);
-  if (!context.trim.converged) {
-    throw std::runtime_error("hover trim of model '" + c.model_name + "' did not converge");
-  }
-  return context;
-}
-
-// In `lmi` mode: one library per process, shared by every flight (thread-safe; solves are
-// serialised by the CSDP lock), persisted in `store` if given (the results database's synthesis
-// table). The CLI owns the clock: numerical modules read none.
-void AddControllerLibrary(FlightContext* context, const campaign::Campaign& c, control::ControllerStore* store) {
-  if (c.spec.controller_mode != campaign::ControllerMode::kLmi) return;
-  control::LibraryOptions options;
-  options.clock_ms = [] {
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
-  };
-  UseControllerLibrary(context, std::make_shared<control::ControllerLibrary>(
-                                    control::MakeHoverDesignBasis(c.params), options, store));
-}
-
-// `store` must outlive the context.
-FlightContext ContextOrThrow(const campaign::Campaign& c, control::ControllerStore* store = nullptr) {
-  FlightContext context = BaseContextOrThrow(c);
-  AddControllerLibrary(&context, c, store);
-  return context;
-}
-
-// The synthesis table of the results database `db` as the library's store.
-std::unique_ptr<campaign::SqliteControllerStore> SynthesisStoreOrThrow(const std::string& db, bool read_only) {
-  Result<std::unique_ptr<campaign::SqliteControllerStore>> opened =
-      campaign::SqliteControllerStore::Open(db, read_only);
-  if (!opened.ok()) throw InputError(opened.errors());
-  return std::move(opened).value();
-}
-
 Arm ArmOrThrow(const std::string& name, const campaign::CampaignSpec& spec) {
   if (name.empty()) return spec.arms.front();
   Arm arm;
@@ -98,21 +56,6 @@ Arm ArmOrThrow(const std::string& name, const campaign::CampaignSpec& spec) {
     throw InputError("--arm", "must be one of shc, reconfig_only, no_ftc, oracle_fdd (got '" + name + "')");
   }
   return arm;
-}
-
-campaign::CampaignInfo InfoOf(const campaign::Campaign& c) {
-  campaign::CampaignInfo info;
-  info.name = c.spec.name;
-  info.spec_text = c.spec.text;
-  info.spec_hash = c.spec_hash;
-  info.seed = c.spec.seed;
-  info.engine_version = kEngineVersion;
-  info.git_sha = kGitRevision;
-  info.model_hash = c.model_hash;
-  info.lnn_hash = c.lnn_hash;
-  info.planned_flights = c.spec.flights;
-  for (Arm a : c.spec.arms) info.arms.push_back(ArmName(a));
-  return info;
 }
 
 std::string FormatDuration(double s) {

@@ -1,14 +1,22 @@
 // shc synth: the anti-windup design (Theorem 2, or Theorem 3 with --clearance) of the
 // fault-free or post-fault hover model, through the controller library (so the design is the
 // one a campaign would use: λ̂, bias and clearance rounded down to the library grid).
+//
+// The model comes from a campaign spec (`shc synth SPEC`) or a model file (`--model`). With a
+// spec, `--db FILE` keeps the designs in that campaign's results database (created with its
+// campaign row if absent): `shc campaign run SPEC --db FILE --resume` then flies with them.
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <optional>
+#include <vector>
 #include <cstdio>
 #include <limits>
 #include <memory>
 #include <string>
 
+#include "engine/cli/campaign_context.h"
 #include "engine/cli/cli_common.h"
 #include "engine/control/controller_library.h"
 #include "engine/model/state.h"
@@ -18,6 +26,8 @@ namespace shc::cli {
 namespace {
 
 struct SynthOptions {
+  std::string spec;
+  std::string db;
   std::string model_path;
   std::string fault;
   double bias = 0.0;
@@ -107,8 +117,9 @@ nlohmann::json EntryJson(const control::LibraryEntry& e, const control::DesignRe
 
 void PrintSummary(const control::LibraryEntry& e) {
   const control::AntiWindupResult& r = e.result;
-  std::printf("%s\n  outcome %s (Theorem %d), CSDP code %d (%s), %.0f ms\n", e.key.c_str(), control::ToString(r.outcome),
-              e.obstacle_active ? 3 : 2, r.solver_code, control::ToString(r.sdp_status), e.synthesis_ms);
+  std::printf("%s\n  outcome %s (Theorem %d), CSDP code %d (%s), %.0f ms%s\n", e.key.c_str(), control::ToString(r.outcome),
+              e.obstacle_active ? 3 : 2, r.solver_code, control::ToString(r.sdp_status), e.synthesis_ms,
+              e.loaded_from_store ? " (when solved; loaded from the database)" : "");
   if (!e.ok()) {
     std::printf("  %s\n", r.message.c_str());
     return;
@@ -121,21 +132,67 @@ void PrintSummary(const control::LibraryEntry& e) {
   std::printf("  reachable set Sr (psi = 0):   semi-axes %.3f %.3f %.3f m\n", sr(0), sr(1), sr(2));
 }
 
+// The results database `db` of campaign `c` (created with its campaign row if absent) as the
+// library's store; a database of another campaign is refused.
+std::unique_ptr<campaign::SqliteControllerStore> CampaignStoreOrThrow(const campaign::Campaign& c,
+                                                                      const std::string& spec,
+                                                                      const std::string& db) {
+  const campaign::CampaignInfo info = InfoOf(c);
+  std::error_code ec;
+  if (std::filesystem::exists(db, ec)) {
+    Result<std::unique_ptr<campaign::SqliteStore>> opened = campaign::SqliteStore::Open(db);
+    if (!opened.ok()) throw InputError(opened.errors());
+    std::vector<Diagnostic> differ = campaign::CompareCampaigns(opened.value()->campaign(), db, info, spec);
+    if (!differ.empty()) throw InputError(differ);
+  } else {
+    Result<std::unique_ptr<campaign::SqliteStore>> created = campaign::SqliteStore::Create(db, info);
+    if (!created.ok()) throw InputError(created.errors());
+  }
+  return SynthesisStoreOrThrow(db, false);
+}
+
 void RunSynth(const SynthOptions& o) {
   const control::DesignRequest request = ParseFault(o);
   if (!(o.lambda_min >= 0.0 && o.lambda_min <= 1.0)) throw InputError("--lambda-min", "must be in [0, 1]");
-  const io::ModelFile m = LoadModelOrThrow(o.model_path.empty() ? DefaultModelPath() : o.model_path);
-  control::HelicopterDesignBasis basis = control::MakeHoverDesignBasis(m.params);
-  if (!basis.trim_converged) throw std::runtime_error("hover trim did not converge");
+  if (!o.spec.empty() && !o.model_path.empty()) {
+    throw InputError("--model", "give a campaign spec or --model, not both (the spec names its model)");
+  }
+  if (!o.db.empty() && o.spec.empty()) {
+    throw InputError("--db", "needs a campaign spec: the database is that campaign's results database");
+  }
+  std::optional<campaign::Campaign> c;
+  model::HeliParameters params;
+  std::string model_name;
+  if (!o.spec.empty()) {
+    c = LoadOrThrow(o.spec);
+    params = c->params;
+    model_name = c->model_name;
+  } else {
+    const io::ModelFile m = LoadModelOrThrow(o.model_path.empty() ? DefaultModelPath() : o.model_path);
+    params = m.params;
+    model_name = m.name;
+  }
+  control::HelicopterDesignBasis basis = control::MakeHoverDesignBasis(params);
+  if (!basis.trim_converged) throw std::runtime_error("hover trim of model '" + model_name + "' did not converge");
+  std::unique_ptr<campaign::SqliteControllerStore> store;
+  if (!o.db.empty()) store = CampaignStoreOrThrow(*c, o.spec, o.db);
   control::LibraryOptions options;
   const auto t0 = std::chrono::steady_clock::now();
   options.clock_ms = [t0] { return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(); };
-  control::ControllerLibrary library(std::move(basis), options);
+  control::ControllerLibrary library(std::move(basis), options, store.get());
+  const auto report_store = [&](nlohmann::json* j) {
+    if (!store) return;
+    (*j)["db"] = o.db;
+    (*j)["num_loads"] = library.num_loads();
+    (*j)["stored_designs"] = store->Rows().ok() ? store->Rows().value() : -1;
+    if (!store->error().empty()) throw std::runtime_error(store->error());
+  };
   if (!o.library) {
     const auto entry = library.Get(request);
     nlohmann::json j = EntryJson(*entry, request);
-    j["model"] = m.name;
+    j["model"] = model_name;
     j["model_hash"] = library.basis().model_hash;
+    report_store(&j);
     if (o.json) {
       std::printf("%s\n", j.dump(2).c_str());
     } else {
@@ -150,7 +207,8 @@ void RunSynth(const SynthOptions& o) {
     if (o.json) {
       designs.push_back({{"key", entry->key}, {"outcome", control::ToString(entry->result.outcome)},
                          {"eta", entry->result.eta}, {"lambda", entry->result.lambda}, {"solver_code", entry->result.solver_code},
-                         {"synthesis_ms", entry->synthesis_ms}, {"message", entry->result.message}});
+                         {"synthesis_ms", entry->synthesis_ms}, {"loaded", entry->loaded_from_store},
+                         {"message", entry->result.message}});
     } else {
       PrintSummary(*entry);
     }
@@ -164,12 +222,18 @@ void RunSynth(const SynthOptions& o) {
   }
   if (o.json) {
     nlohmann::json j;
-    j["model"] = m.name;
+    j["model"] = model_name;
     j["model_hash"] = library.basis().model_hash;
     j["setup_hash"] = library.setup_hash();
     j["num_solves"] = library.num_solves();
     j["designs"] = designs;
+    report_store(&j);
     std::printf("%s\n", j.dump(2).c_str());
+  } else if (store) {
+    nlohmann::json j;
+    report_store(&j);
+    std::printf("%d solved, %d loaded; %s holds %lld designs\n", library.num_solves(), library.num_loads(),
+                o.db.c_str(), static_cast<long long>(j["stored_designs"].get<std::int64_t>()));
   }
 }
 
@@ -178,7 +242,12 @@ void RunSynth(const SynthOptions& o) {
 void RegisterSynthCommands(CLI::App& app) {
   auto o = std::make_shared<SynthOptions>();
   CLI::App* synth = app.add_subcommand("synth", "Anti-windup controller, invariant and reachable sets (Theorems 2/3)");
-  synth->add_option("--model", o->model_path, "Model file (TOML)")->default_str("campaigns/models/xcell60.toml");
+  synth->add_option("spec", o->spec, "Campaign spec (TOML): its model (instead of --model)");
+  synth->add_option("--model", o->model_path, "Model file (TOML), when no spec is given")
+      ->default_str("campaigns/models/xcell60.toml");
+  synth->add_option("--db", o->db,
+                    "With a spec: keep the designs in the campaign's results database (created if absent); "
+                    "`shc campaign run SPEC --db FILE --resume` reuses them");
   synth->add_option("--fault", o->fault, "Post-fault model ACTUATOR:LAMBDA, e.g. left:0.6 (default: fault-free)");
   synth->add_option("--bias", o->bias, "Bias of the faulty actuator, normalised servo units")->default_val(0.0);
   synth->add_option("--clearance", o->clearance, "Obstacle clearance [m] from the equilibrium (Theorem 3)");

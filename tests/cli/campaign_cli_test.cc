@@ -5,6 +5,7 @@
 #include <sqlite3.h>
 
 #include <filesystem>
+#include <tuple>
 #include <fstream>
 #include <random>
 #include <set>
@@ -357,6 +358,54 @@ TEST(CampaignCliTest, LmiDesignsArePersistedAndReusedByResumeAndReplay) {
     }
   }
   EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM synthesis"), designs);  // replay writes nothing
+}
+
+// `shc synth SPEC --library --db FILE` precomputes designs into the campaign's database; a second
+// call and the campaign run (--resume) load them instead of solving.
+TEST(CampaignCliTest, SynthLibraryPrecomputesIntoTheCampaignDatabase) {
+  const std::string dir = test::FreshDirectory("campaign_synth_library");
+  WriteFile(dir + "/spec.toml", SmallSpec(4, "[controller]\nmode = \"lmi\"\n"));
+  const std::string db = dir + "/out.sqlite";
+  const std::string synth = kShc + " synth " + dir + "/spec.toml --library --lambda-min 0.95 --json --db " + db;
+  const test::CommandResult first = test::Run(synth);
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  const nlohmann::json j = nlohmann::json::parse(first.out);
+  EXPECT_EQ(j["num_solves"].get<int>(), 5);  // healthy + four actuators at λ = 0.95
+  EXPECT_EQ(j["stored_designs"].get<int>(), 5);
+  EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM synthesis"), 5);
+  EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM synthesis WHERE lambda_bucket = 9500"), 4);
+  const nlohmann::json again = nlohmann::json::parse(test::Run(synth).out);
+  EXPECT_EQ(again["num_solves"].get<int>(), 0);
+  EXPECT_EQ(again["num_loads"].get<int>(), 5);
+  // The campaign continues the database it made.
+  const test::CommandResult run = test::Run(kShc + " campaign run " + dir + "/spec.toml --db " + db + " --resume");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM flight"), 8);
+  // One design: every matrix the issue names, with its shape (18 states: 14 plant + 4 integrators).
+  const test::CommandResult one = test::Run(kShc + " synth " + dir + "/spec.toml --fault left:0.6 --json");
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  const nlohmann::json d = nlohmann::json::parse(one.out);
+  EXPECT_EQ(d["outcome"], "success");
+  const std::vector<std::tuple<std::string, std::size_t, std::size_t>> shapes = {
+      {"Ad_ext", 18, 18}, {"Bd_ext", 18, 5}, {"K", 5, 18}, {"G", 5, 18}, {"Ec", 4, 5},
+      {"P", 18, 18}, {"Qr", 4, 4}, {"lqr_K", 5, 18}};
+  for (const auto& [name, rows, cols] : shapes) {
+    ASSERT_TRUE(d.contains(name)) << name;
+    EXPECT_EQ(d[name].size(), rows) << name;
+    EXPECT_EQ(d[name][0].size(), cols) << name;
+  }
+  EXPECT_GT(d["objective"].get<double>(), 0.0);
+  EXPECT_LT(d["certificate"]["spectral_radius"].get<double>(), 1.0);
+  EXPECT_EQ(d["certificate"]["sampled_violations"].get<int>(), 0);
+  EXPECT_EQ(d["bucket"]["effectiveness"].get<double>(), 0.6);
+  // Misuse: --db without a spec, a spec and --model, another campaign's database; nothing created.
+  EXPECT_EQ(test::Run(kShc + " synth --db " + dir + "/new.sqlite").exit_code, 2);
+  EXPECT_EQ(test::Run(kShc + " synth " + dir + "/spec.toml --model " + kModel + " --db " + dir + "/new.sqlite").exit_code, 2);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/new.sqlite"));
+  WriteFile(dir + "/other.toml", SmallSpec(5, "[controller]\nmode = \"lmi\"\n"));
+  const test::CommandResult other = test::Run(kShc + " synth " + dir + "/other.toml --db " + db);
+  EXPECT_EQ(other.exit_code, 2);
+  EXPECT_NE(other.err.find("not the same campaign"), std::string::npos) << other.err;
 }
 
 TEST(CampaignCliTest, FlyPrintsTheRecordAndHonoursFaultOverride) {
