@@ -222,7 +222,7 @@ FlightContext MakeFlightContext(const model::HeliParameters& params, const fdd::
   return c;
 }
 
-FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm) {
+FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm, WssrMaxima* wssr_maxima) {
   FlightResult result;
   FlightRecord& r = result.record;
   r.flight_index = spec.flight_index;
@@ -548,6 +548,7 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm) 
     r.detected = fault.active() && !before_onset;
     if (r.detected) r.detection_delay_s = detector.detect_time() - fault.onset_s;
   }
+  if (wssr_maxima != nullptr) *wssr_maxima = WssrMaxima{detector.max_wssr(), detector.max_persistent_wssr()};
   r.wssr_max_pre_onset = Opt(wssr_pre);
   r.wssr_max_post_onset = Opt(wssr_post);
   r.isolated_actuator = diagnoser.bank().isolated();

@@ -157,8 +157,17 @@ struct FlightResult {
   std::vector<TraceRow> trace;
 };
 
+/// The detector's whole-flight WSSR statistics (engine/fdd/detector.h), for threshold calibration
+/// (`shc fdd calibrate`): not part of the record.
+struct WssrMaxima {
+  double raw = 0.0;         ///< max_k WSSR_k (+∞ for a non-finite WSSR)
+  double persistent = 0.0;  ///< max_k min(WSSR_{k−m+1}, …, WSSR_k), m = persistence
+};
+
 /// Flies one flight in one arm. Never throws for numerical trouble (it is the outcome);
-/// SHC_CHECK failures (programmer errors) propagate.
-FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm);
+/// SHC_CHECK failures (programmer errors) propagate. `wssr_maxima`, if not null, receives the
+/// detector's maxima at the end of the flight (left as given when the flight ends before its
+/// first period: outcome error or infeasible_synthesis).
+FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm, WssrMaxima* wssr_maxima = nullptr);
 
 }  // namespace shc
