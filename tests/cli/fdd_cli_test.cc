@@ -1,9 +1,11 @@
 // End-to-end: `shc lnn train` (same seed, same bytes; the committed weights are reproduced) and
-// `shc fdd calibrate` (γ and its bound), and bad weights/specs (exit 2, the reason, nothing written).
+// `shc fdd calibrate` on a training spec (hover) and on a campaign spec (the scene's own flights):
+// γ and its bound; bad weights/specs (exit 2, the reason, nothing written).
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -19,6 +21,10 @@ const std::string kSpec = std::string(SHC_SOURCE_DIR) + "/campaigns/lnn/xcell60.
 const std::string kCommittedWeights = std::string(SHC_SOURCE_DIR) + "/campaigns/models/lnn-xcell60.json";
 // Small calibration runs: enough flights for a distribution, short enough for the cli label.
 const std::string kSmallCalibration = " --flights 5 --duration 10";
+// The §7.2 scene (lmi controller, ISBP references): three flights of its first 5 s.
+const std::string kCampaign = std::string(SHC_SOURCE_DIR) + "/campaigns/paper-7-2.toml";
+const std::string kSmallCampaignCalibration = " --flights 3 --duration 5";
+constexpr double kGammaTolerance = 1e-12;  // γ is an order statistic times the margin: exact but for rounding
 
 std::string Replaced(std::string s, const std::string& from, const std::string& to) {
   const auto at = s.find(from);
@@ -62,6 +68,87 @@ TEST(FddCliTest, CalibratePrintsGammaAndTheBound) {
   if (j["flights_above_gamma"] == 0) {
     EXPECT_NEAR(j["false_alarm_upper_95"].get<double>(), 1.0 - std::pow(0.05, 0.2), kBoundTolerance);
   }
+}
+
+TEST(FddCliTest, CalibrateOnACampaignSpecFliesItsScene) {
+  const test::CommandResult r = test::Run(kShc + " fdd calibrate " + kCampaign + kSmallCampaignCalibration);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("WSSR calibration on campaign paper-7-2"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("controller lmi"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("gamma = "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("raw WSSR maxima"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("Clopper-Pearson one-sided 95 % upper bound"), std::string::npos) << r.out;
+
+  const test::CommandResult js = test::Run(kShc + " fdd calibrate " + kCampaign + kSmallCampaignCalibration + " --json");
+  ASSERT_EQ(js.exit_code, 0) << js.err;
+  const nlohmann::json j = nlohmann::json::parse(js.out);
+  EXPECT_EQ(j["spec_kind"], "campaign");
+  EXPECT_EQ(j["campaign"], "paper-7-2");
+  EXPECT_EQ(j["controller_mode"], "lmi");
+  EXPECT_EQ(j["seed"], 72);
+  EXPECT_EQ(j["flights"], 3);
+  EXPECT_EQ(j["duration_s"], 5.0);
+  EXPECT_EQ(j["persistence"], 3);
+  EXPECT_EQ(j["target_false_alarm"], 0.01);
+  EXPECT_EQ(j["margin"], 1.25);
+  int flown = 0;
+  for (const auto& [outcome, n] : j["outcomes"].items()) flown += n.get<int>();
+  EXPECT_EQ(flown, 3) << j.dump(2);
+  const nlohmann::json& persistent = j["persistent_wssr_max"];
+  EXPECT_GT(persistent["min"].get<double>(), 0.0);
+  EXPECT_LE(persistent["min"].get<double>(), persistent["median"].get<double>());
+  EXPECT_LE(persistent["median"].get<double>(), persistent["max"].get<double>());
+  // The persistent maximum is a maximum of window minima: never above the raw maximum.
+  EXPECT_LE(persistent["max"].get<double>(), j["wssr_max"]["max"].get<double>());
+  // p = 0.01 with N = 3: the ⌈0.99 · 4⌉ = 4th order statistic is capped at the largest, so
+  // γ = margin × the largest persistent maximum and no calibration flight is above it.
+  const double gamma = j["gamma"].get<double>();
+  EXPECT_NEAR(gamma, 1.25 * persistent["max"].get<double>(), kGammaTolerance * gamma);
+  EXPECT_EQ(j["flights_above_gamma"], 0);
+  EXPECT_EQ(j["false_alarm_estimate"], 0.0);
+  constexpr double kBoundTolerance = 1e-12;  // closed form vs Boost's Beta quantile
+  EXPECT_NEAR(j["false_alarm_upper_95"].get<double>(), 1.0 - std::pow(0.05, 1.0 / 3.0), kBoundTolerance);
+  EXPECT_GT(j["spec_threshold"].get<double>(), 0.0);
+  EXPECT_GE(j["flights_above_spec_threshold"].get<int>(), 0);
+  EXPECT_LE(j["flights_above_spec_threshold"].get<int>(), 3);
+
+  // p = 0.5, margin 1: the ⌈0.5 · 4⌉ = 2nd order statistic, the median of three; the largest is
+  // above it. Same flights (same seeds), so the same maxima.
+  const test::CommandResult q = test::Run(kShc + " fdd calibrate " + kCampaign + kSmallCampaignCalibration +
+                                          " --false-alarm 0.5 --margin 1 --json");
+  ASSERT_EQ(q.exit_code, 0) << q.err;
+  const nlohmann::json jq = nlohmann::json::parse(q.out);
+  EXPECT_EQ(jq["persistent_wssr_max"], persistent);
+  const double median = persistent["median"].get<double>();
+  EXPECT_NEAR(jq["gamma"].get<double>(), median, kGammaTolerance * median);
+  EXPECT_EQ(jq["flights_above_gamma"], median < persistent["max"].get<double>() ? 1 : 0);
+}
+
+TEST(FddCliTest, BadCampaignSpecExitsTwoNamingTheFileAndTheField) {
+  const std::string dir = test::FreshDirectory("fdd_bad_campaign");
+  std::string text = test::ReadAll(kCampaign);
+  text = Replaced(text, "model = \"models/xcell60.toml\"",
+                  "model = \"" + std::string(SHC_SOURCE_DIR) + "/campaigns/models/xcell60.toml\"");
+  text = Replaced(text, "lnn_weights = \"models/lnn-xcell60.json\"",
+                  "lnn_weights = \"" + std::string(SHC_SOURCE_DIR) + "/campaigns/models/lnn-xcell60.json\"");
+  std::ofstream(dir + "/good.toml") << text;
+  std::ofstream(dir + "/bad.toml") << Replaced(text, "duration_s = 180.0", "duration_s = -5.0");
+  const test::CommandResult r = test::Run(kShc + " fdd calibrate " + dir + "/bad.toml" + kSmallCampaignCalibration);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("bad.toml:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("campaign.duration_s: must be in [0.02, 3600] (got -5)"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  // The training spec's options that a campaign spec does not take, and bad overrides.
+  const test::CommandResult w =
+      test::Run(kShc + " fdd calibrate " + dir + "/good.toml --weights " + kCommittedWeights);
+  EXPECT_EQ(w.exit_code, 2);
+  EXPECT_NE(w.err.find("--weights: applies to an LNN training spec only"), std::string::npos) << w.err;
+  const test::CommandResult f = test::Run(kShc + " fdd calibrate " + dir + "/good.toml --flights 0 --margin 0.5");
+  EXPECT_EQ(f.exit_code, 2);
+  EXPECT_NE(f.err.find("--flights: must be in [1, 100000]"), std::string::npos) << f.err;
+  EXPECT_NE(f.err.find("--margin: must be in [1, 1e6]"), std::string::npos) << f.err;
+  // Nothing written: the directory holds the two specs only.
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), std::filesystem::directory_iterator{}), 2);
 }
 
 TEST(FddCliTest, WeightsForAnotherModelAreRejected) {
