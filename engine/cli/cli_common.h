@@ -13,13 +13,6 @@
 #include "engine/common/result.h"
 #include "engine/io/model_file.h"
 
-namespace shc {
-struct FlightContext;
-namespace campaign {
-struct Campaign;
-}  // namespace campaign
-}  // namespace shc
-
 namespace shc::cli {
 
 inline constexpr int kExitOk = 0;
@@ -52,12 +45,6 @@ std::string DefaultModelPath();
 
 /// Loads a model file or throws InputError with all its diagnostics.
 io::ModelFile LoadModelOrThrow(const std::string& path);
-
-/// The FlightContext every flight of a loaded campaign is flown with: hover trim, design and FDD
-/// models, the campaign's LNN weights and, for `[controller] mode = "lmi"`, one controller library
-/// for the process (its clock is the CLI's steady clock). @throws std::runtime_error if the
-/// hover trim of the campaign's model does not converge.
-FlightContext CampaignFlightContextOrThrow(const campaign::Campaign& campaign);
 
 /// Writes a file atomically or throws InputError naming the path.
 void WriteOutput(const std::string& path, const std::string& content);

@@ -20,6 +20,7 @@
 #include "analysis/stats/intervals.h"
 #include "analysis/stats/quantiles.h"
 #include "engine/campaign/spec.h"
+#include "engine/cli/campaign_context.h"
 #include "engine/cli/cli_common.h"
 #include "engine/common/random.h"
 #include "engine/common/version.h"
@@ -272,15 +273,13 @@ void CalibrateOnCampaign(const CalibrateOptions& o) {
     throw InputError("--weights", "applies to an LNN training spec only; a campaign spec names its weights in "
                                   "[campaign] lnn_weights (" + o.spec + ")");
   }
-  Result<campaign::Campaign> loaded = campaign::LoadCampaign(o.spec);
-  if (!loaded.ok()) throw InputError(loaded.errors());
-  const campaign::Campaign& spec = loaded.value();
+  const campaign::Campaign spec = LoadOrThrow(o.spec);
   fdd_io::CalibrationSettings defaults;
   defaults.flights = kCampaignCalibrationFlights;
   defaults.duration_s = spec.spec.duration_s;
   const fdd_io::CalibrationSettings c = SettingsOrThrow(o, defaults);
 
-  const FlightContext context = CampaignFlightContextOrThrow(spec);
+  const FlightContext context = ContextOrThrow(spec);
   const campaign::Design design = campaign::MakeDesign(spec.spec);
   const std::uint64_t seed = RandomStream(spec.spec.seed, 0, StreamId("fdd-calibrate")).Bits();
   CalibrationFlights flights;

@@ -14,6 +14,10 @@
 namespace shc {
 namespace {
 
+constexpr double kFaultTime = 6.4;  // [fault] time_s of campaigns/paper-7-2.toml
+// Measured 0.70 s with the calibrated threshold (docs/fdd.md §9); hover detection takes 0.14 s.
+constexpr double kMaxDetectionDelay = 1.5;
+
 nlohmann::json Fly(const std::string& args, const std::string& figure) {
   const std::string out = std::string(SHC_BINARY_DIR) + "/tests/scenario/" + figure;
   const test::CommandResult r = test::Run(std::string(SHC_CLI) + " fly " + test::SourcePath("campaigns/paper-7-2.toml") +
@@ -27,6 +31,9 @@ TEST(Paper72Test, FaultFreeFlightReachesTheGoalClearOfTheObstacle) {
   const nlohmann::json j = Fly("--fault none", "paper-7-2-fault-free.svg");
   EXPECT_EQ(j["outcome"], "reached_goal") << j.dump(2);
   EXPECT_GT(j["min_clearance_m"].get<double>(), 0.0);
+  // [fdd] threshold is calibrated on this scene's fault-free flights (shc fdd calibrate).
+  EXPECT_EQ(j["detected"], false) << j.dump(2);
+  EXPECT_EQ(j["false_alarm"], false) << j.dump(2);
 }
 
 TEST(Paper72Test, ShcReachesTheGoalAndRePlansBecauseTheReferenceIsUnreachable) {
@@ -34,6 +41,16 @@ TEST(Paper72Test, ShcReachesTheGoalAndRePlansBecauseTheReferenceIsUnreachable) {
   EXPECT_EQ(j["outcome"], "reached_goal") << j.dump(2);
   EXPECT_GT(j["min_clearance_m"].get<double>(), 0.0);
   EXPECT_EQ(j["isolated_actuator"], 0);
+  // With the threshold calibrated on the scene (not the hover value, which false-alarms at the
+  // first reference steps), the first alarm, the detection and the isolation all follow the fault.
+  EXPECT_EQ(j["false_alarm"], false) << j.dump(2);
+  EXPECT_EQ(j["detected"], true) << j.dump(2);
+  ASSERT_TRUE(j["t_alarm"].is_number()) << j.dump(2);
+  EXPECT_GE(j["t_alarm"].get<double>(), kFaultTime);
+  ASSERT_TRUE(j["t_isolate"].is_number()) << j.dump(2);
+  EXPECT_GT(j["t_isolate"].get<double>(), j["t_detect"].get<double>());
+  ASSERT_TRUE(j["detection_delay_s"].is_number()) << j.dump(2);
+  EXPECT_LT(j["detection_delay_s"].get<double>(), kMaxDetectionDelay);
   // The evaluator (seed §6): with the post-fault design the reference being tracked is outside
   // the post-fault reachable set, so ISBP re-plans the rest of the path.
   EXPECT_EQ(j["reference_reachable"], false);
