@@ -318,6 +318,32 @@ std::string TraceCsv(const std::vector<TraceRow>& trace) {
   return out;
 }
 
+std::string PlannedSetsCsv(const std::vector<PlannedSet>& sets) {
+  std::string out =
+      "plan,t_s,index,cx,cy,cz,r_xx,r_xy,r_xz,r_yy,r_yz,r_zz,ix,iy,iz,s_xx,s_xy,s_xz,s_yy,s_yz,s_zz\n";
+  char buffer[40];
+  auto add = [&](double x) {
+    std::snprintf(buffer, sizeof buffer, ",%.17g", x);
+    out += buffer;
+  };
+  auto add_upper = [&](const Matrix3d& m) {
+    for (int i = 0; i < 3; ++i) {
+      for (int j = i; j < 3; ++j) add(m(i, j));
+    }
+  };
+  for (const PlannedSet& s : sets) {
+    out += std::to_string(s.plan);
+    add(s.t_s);
+    out += "," + std::to_string(s.index);
+    for (int i = 0; i < 3; ++i) add(s.centre(i));
+    add_upper(s.reachable_shape);
+    for (int i = 0; i < 3; ++i) add(s.invariant_centre(i));
+    add_upper(s.invariant_shape);
+    out += "\n";
+  }
+  return out;
+}
+
 Result<RunSummary> RunCampaign(const Campaign& campaign, const FlightContext& context, ResultSink* sink,
                                const RunOptions& options) {
   SHC_CHECK(sink != nullptr) << "RunCampaign needs a sink";

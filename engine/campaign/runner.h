@@ -120,5 +120,9 @@ struct TraceSample {
 std::vector<TraceSample> TraceSamples(const std::vector<TraceRow>& trace);
 /// CSV with one column per signal (t_s first).
 std::string TraceCsv(const std::vector<TraceRow>& trace);
+/// CSV of a traced flight's planned references and sets (PlannedSet), one row per reference:
+/// plan, t_s, index, centre (cx, cy, cz) [m], the reachable slice's shape (r_xx … r_zz, upper
+/// triangle) [1/m²], the invariant projection's centre (ix, iy, iz) [m] and shape (s_xx … s_zz).
+std::string PlannedSetsCsv(const std::vector<PlannedSet>& sets);
 
 }  // namespace shc::campaign

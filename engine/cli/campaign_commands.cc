@@ -319,6 +319,22 @@ void PrintRecord(const FlightRecord& r, bool json) {
   std::printf("  cost       %.1f ms (synthesis %.1f ms)\n", r.wall_ms, r.synthesis_ms);
 }
 
+// `--trace FILE`: the time series in FILE and, when the flight's controllers carry certified sets
+// (lmi mode), the planned references with their reachable and invariant sets in SetsPath(FILE).
+std::string SetsPath(const std::string& trace) {
+  const std::string suffix = ".csv";
+  const bool csv = trace.size() > suffix.size() && trace.compare(trace.size() - suffix.size(), suffix.size(), suffix) == 0;
+  return (csv ? trace.substr(0, trace.size() - suffix.size()) : trace) + ".sets.csv";
+}
+
+void WriteTraceFiles(const std::string& trace, const FlightResult& result) {
+  if (trace.empty()) return;
+  WriteOutput(trace, campaign::TraceCsv(result.trace));
+  if (result.sets.empty()) return;
+  WriteOutput(SetsPath(trace), campaign::PlannedSetsCsv(result.sets));
+  std::fprintf(stderr, "trace: %s; planned references and sets: %s\n", trace.c_str(), SetsPath(trace).c_str());
+}
+
 void RunFly(const FlyOptions& o) {
   const campaign::Campaign c = LoadOrThrow(o.spec);
   const Arm arm = ArmOrThrow(o.arm, c.spec);
@@ -338,7 +354,7 @@ void RunFly(const FlyOptions& o) {
   const std::string asked = (fault || o.has_seed) ? campaign::AppliedParametersJson(flight) : sampled.sampled_json;
   flight.trace_every = o.trace.empty() && o.plot.empty() ? 0 : c.spec.traces.every;
   const FlightResult result = campaign::FlySpec(context, flight, asked, arm);
-  if (!o.trace.empty()) WriteOutput(o.trace, campaign::TraceCsv(result.trace));
+  WriteTraceFiles(o.trace, result);
   if (!o.plot.empty()) WriteFlightPlot(result, flight.scene, flight.fdd.detector.threshold, o.plot);
   PrintRecord(result.record, o.json);
 }
@@ -407,7 +423,7 @@ int RunReplay(const ReplayOptions& o) {
   const campaign::Design design = campaign::MakeDesign(c->spec);
   const FlightResult replayed =
       campaign::FlyTask(*c, design, context, o.flight, arm, o.trace.empty() ? 0 : c->spec.traces.every);
-  if (!o.trace.empty()) WriteOutput(o.trace, campaign::TraceCsv(replayed.trace));
+  WriteTraceFiles(o.trace, replayed);
   const std::vector<std::string> differ = campaign::DifferingFields(stored, replayed.record);
   const bool match = differ.empty() && campaign::ContentHashOfRecords({stored}) ==
                                            campaign::ContentHashOfRecords({replayed.record});
@@ -511,7 +527,7 @@ void RegisterCampaignCommands(CLI::App& app) {
     fly->has_seed = true;
   });
   fly_cmd->add_option("--flight", fly->flight, "Flight index of the spec to fly")->default_val(0);
-  fly_cmd->add_option("--trace", fly->trace, "Write the decimated trace (traces.every) as CSV");
+  fly_cmd->add_option("--trace", fly->trace, "Write the decimated trace (traces.every) as CSV, and the planned references with their reachable and invariant sets (lmi mode) to FILE.sets.csv");
   fly_cmd->add_option("--plot", fly->plot, "Draw the chapter's figures (FDD, path projections) as SVG (gnuplot)");
   fly_cmd->add_flag("--json", fly->json, "Print the record as JSON");
   fly_cmd->callback([fly] { RunFly(*fly); });
@@ -523,7 +539,7 @@ void RegisterCampaignCommands(CLI::App& app) {
   replay_cmd->add_option("database", replay->db, "Results database (.sqlite)")->required();
   replay_cmd->add_option("--flight", replay->flight, "Flight index")->required();
   replay_cmd->add_option("--arm", replay->arm, "Arm (default: the campaign's first)");
-  replay_cmd->add_option("--trace", replay->trace, "Write the replayed trace as CSV");
+  replay_cmd->add_option("--trace", replay->trace, "Write the replayed trace as CSV (and its planned sets to FILE.sets.csv)");
   replay_cmd->add_option("--spec-dir", replay->spec_dir, "Directory the stored spec's relative paths start from");
   replay_cmd->add_flag("--json", replay->json, "Print stored and replayed records as JSON");
   replay_cmd->callback([replay] {

@@ -119,6 +119,24 @@ double ObstacleGapBound(const Ellipsoid& e, const SphereObstacle& obstacle) {
   return distance - obstacle.radius - e.Extent(d / distance);
 }
 
+std::vector<Eigen::Vector2d> ProjectionOutline(const Ellipsoid& e, int i, int j, int n) {
+  SHC_CHECK(i >= 0 && i < 3 && j >= 0 && j < 3 && i != j) << "plane coordinates must be two of 0, 1, 2";
+  SHC_CHECK(n >= 3) << "an outline needs at least 3 points";
+  const Matrix3d inverse = e.shape.ldlt().solve(Matrix3d::Identity());  // M^{-1}
+  Eigen::Matrix2d projected;                                              // Π M^{-1} Π'
+  projected << inverse(i, i), inverse(i, j), inverse(j, i), inverse(j, j);
+  const Eigen::LLT<Eigen::Matrix2d> llt(0.5 * (projected + projected.transpose()));
+  SHC_CHECK(llt.info() == Eigen::Success) << "the ellipsoid's shape must be positive definite";
+  const Eigen::Matrix2d L = llt.matrixL();
+  const Eigen::Vector2d centre(e.centre(i), e.centre(j));
+  std::vector<Eigen::Vector2d> points(static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) {
+    const double theta = 2.0 * M_PI * k / n;
+    points[static_cast<std::size_t>(k)] = centre + L * Eigen::Vector2d(std::cos(theta), std::sin(theta));
+  }
+  return points;
+}
+
 double SurfaceDistance(const Vector3d& point, const SphereObstacle& obstacle) {
   return (point - obstacle.centre).norm() - obstacle.radius;
 }

@@ -15,6 +15,7 @@
 
 #include <array>
 #include <optional>
+#include <vector>
 
 #include "engine/common/eigen_types.h"
 
@@ -70,6 +71,13 @@ double ObstacleGap(const Ellipsoid& e, const SphereObstacle& obstacle);
 /// The cheap lower bound of ObstacleGap: |o - c| - radius - Extent(u), u = (o - c)/|o - c|
 /// (for any p in E, |o - p| >= u'(o - p) >= |o - c| - Extent(u)).
 double ObstacleGapBound(const Ellipsoid& e, const SphereObstacle& obstacle);
+
+/// Outline of the orthogonal projection of E on the plane of coordinates (i, j) (each in 0..2,
+/// i != j), for drawing: the ellipse {q : (q - c_ij)' (Π M^{-1} Π')^{-1} (q - c_ij) = 1}
+/// (Π the 2 x 3 selection), as n >= 3 points q_k = c_ij + L (cos θ_k, sin θ_k)', θ_k = 2πk/n,
+/// L L' = Π M^{-1} Π' (Cholesky). Its support along an in-plane unit direction u tends to
+/// Extent(u) (to a factor cos(π/n)): the shadow of E on the plane.
+std::vector<Eigen::Vector2d> ProjectionOutline(const Ellipsoid& e, int i, int j, int n);
 
 /// Distance from a point to the obstacle surface (negative inside) [m].
 double SurfaceDistance(const Vector3d& point, const SphereObstacle& obstacle);

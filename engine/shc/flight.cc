@@ -13,6 +13,7 @@
 #include "engine/model/canonical.h"
 #include "engine/model/plant.h"
 #include "engine/model/sensors.h"
+#include "engine/planning/ellipsoid.h"
 #include "engine/planning/path.h"
 
 namespace shc {
@@ -284,6 +285,24 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm, 
     return result;
   }
   std::vector<Leg> legs = std::move(plan.legs);
+  // The plans' sets of a traced flight (an 18×18 inverse per reference: not in campaign flights).
+  auto record_sets = [&](int plan_number, double t_plan, std::size_t from) {
+    if (spec.trace_every <= 0) return;
+    for (std::size_t j = from; j < legs.size(); ++j) {
+      const ControllerDesign& d = legs[j].design;
+      if (!d.has_sets) continue;
+      PlannedSet set;
+      set.plan = plan_number;
+      set.t_s = t_plan;
+      set.index = static_cast<int>(j - from);
+      set.centre = legs[j].centre;
+      set.reachable_shape = planning::SlicedShape(MatrixXd(d.Qr));
+      set.invariant_centre = legs[j].centre + legs[j].equilibrium.head<3>();
+      set.invariant_shape = planning::ProjectedShape(MatrixXd(d.P));
+      result.sets.push_back(set);
+    }
+  };
+  record_sets(0, 0.0, 0);
   std::size_t leg = 0;
   const double switch_radius = 0.5 * spec.scene.reference_spacing_m;
   const Vector3d goal = spec.scene.path.back();
@@ -454,6 +473,7 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm, 
             legs.insert(legs.end(), replacement.begin(), replacement.end());
           }
         }
+        record_sets(1, t, leg);
         integrator = BumplessIntegrator(k_before, legs[leg].design.K, xh - (Vector<14>() << legs[leg].centre,
                                         Vector<11>::Zero()).finished(), integrator);
       }

@@ -152,9 +152,22 @@ struct TraceRow {
   double lambda_hat = 1.0;
 };
 
+/// One reference of a plan with its sets, for `--trace` and `--plot` (seed Figs. 11–14); recorded
+/// only for a traced flight (trace_every > 0) whose controllers carry certified sets (lmi mode).
+struct PlannedSet {
+  int plan = 0;      ///< 0: the plan at take-off; 1: the references after reconfiguration
+  double t_s = 0.0;  ///< time the plan was made [s]
+  int index = 0;     ///< position in that plan's reference sequence
+  Vector3d centre = Vector3d::Zero();               ///< reference position c_k [m]
+  Matrix3d reachable_shape = Matrix3d::Identity();  ///< Sr(D_k) slice at ψ_ref = 0, about c_k [1/m²]
+  Vector3d invariant_centre = Vector3d::Zero();     ///< c_k + the loop's equilibrium offset [m]
+  Matrix3d invariant_shape = Matrix3d::Identity();  ///< S(D_k) projected on positions [1/m²]
+};
+
 struct FlightResult {
   FlightRecord record;
   std::vector<TraceRow> trace;
+  std::vector<PlannedSet> sets;  ///< empty unless traced (see PlannedSet)
 };
 
 /// The detector's whole-flight WSSR statistics (engine/fdd/detector.h), for threshold calibration

@@ -1,6 +1,9 @@
 #include "engine/planning/ellipsoid.h"
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -91,6 +94,42 @@ TEST(EllipsoidTest, DistanceAndObstacleGapAgainstClosedForms) {
   EXPECT_GE(ObstacleGap(e, off) + kDistance, ObstacleGapBound(e, off));
   EXPECT_NEAR(SurfaceDistance(Vector3d(3, 0, 0), SphereObstacle{Vector3d::Zero(), 1.0}), 2.0,
               kClosedForm);
+}
+
+
+TEST(EllipsoidTest, ProjectionOutlineIsTheShadowOnEachPlane) {
+  // The outline's support along an in-plane direction u is max_k u'(q_k - c) = Extent(u) up to
+  // the polygon's factor cos(π/n); every q_k is on the projected ellipse, and the outline of a
+  // sphere is its circle.
+  constexpr int kPoints = 720;
+  const double polygon_factor = std::cos(M_PI / kPoints);
+  const Matrix3d R = Rotation();
+  const Ellipsoid e{Vector3d(1, -2, 3), R * Vector3d(0.25, 1, 4).asDiagonal() * R.transpose()};
+  const Matrix3d inverse = e.shape.inverse();
+  for (const auto& [i, j] : {std::pair{0, 1}, std::pair{0, 2}, std::pair{1, 2}}) {
+    const std::vector<Eigen::Vector2d> outline = ProjectionOutline(e, i, j, kPoints);
+    ASSERT_EQ(outline.size(), static_cast<std::size_t>(kPoints));
+    Eigen::Matrix2d projected;
+    projected << inverse(i, i), inverse(i, j), inverse(j, i), inverse(j, j);
+    const Eigen::Matrix2d shape = projected.inverse();
+    const Eigen::Vector2d c(e.centre(i), e.centre(j));
+    for (const Eigen::Vector2d& q : outline) EXPECT_NEAR((q - c).dot(shape * (q - c)), 1.0, kClosedForm);
+    for (int a = 0; a < 12; ++a) {
+      const double phi = 2.0 * M_PI * (a + 0.3) / 12.0;
+      Vector3d u = Vector3d::Zero();
+      u(i) = std::cos(phi);
+      u(j) = std::sin(phi);
+      double support = -1.0;
+      for (const Eigen::Vector2d& q : outline) support = std::max(support, u(i) * (q - c)(0) + u(j) * (q - c)(1));
+      const double extent = e.Extent(u);
+      EXPECT_LE(support, extent * (1.0 + kClosedForm)) << "plane " << i << j << " direction " << a;
+      EXPECT_GE(support, extent * polygon_factor * (1.0 - kClosedForm)) << "plane " << i << j << " direction " << a;
+    }
+  }
+  const Ellipsoid ball{Vector3d(1, 1, 1), 0.25 * Matrix3d::Identity()};
+  for (const Eigen::Vector2d& q : ProjectionOutline(ball, 0, 2, 16)) {
+    EXPECT_NEAR((q - Eigen::Vector2d(1, 1)).norm(), 2.0, kClosedForm);
+  }
 }
 
 }  // namespace
