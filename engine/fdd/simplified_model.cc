@@ -32,8 +32,10 @@ using InputT = Eigen::Matrix<T, kInputs, 1>;
 
 // ẋ = f_c(x, u) without the trim offset. Equations in the file comment of simplified_model.h and
 // docs/fdd.md §1; they follow engine/model/airframe.cc term by term where kept.
+// flatten: inline the Jet arithmetic (about 40% of the EKF step was call and copy overhead of
+// out-of-line Jet operators); the operations and their order are unchanged.
 template <typename T>
-StateT<T> RawDerivative(const SimplifiedCoefficients& c, const StateT<T>& x, const InputT<T>& s) {
+[[gnu::flatten]] StateT<T> RawDerivative(const SimplifiedCoefficients& c, const StateT<T>& x, const InputT<T>& s) {
   const Eigen::Matrix<T, 5, 1> controls = c.mix.cast<T>() * s + c.mix_offset.cast<T>();
   const T dcol = controls(0), dlon = controls(1), dlat = controls(2), dr = controls(3);
   const T omega = controls(4);  // rotor at its commanded speed
@@ -226,16 +228,26 @@ State SimplifiedModel::Step(const State& x, const Input& u) const {
 }
 
 SimplifiedModel::Linearisation SimplifiedModel::StepWithJacobians(const State& x, const Input& u) const {
-  using Jet = ceres::Jet<double, kStates + kInputs>;
+  // f_c does not read the position p_N (states 0..2): ∂f/∂p_N is exactly the identity on p_N and
+  // zero elsewhere, so the Jets carry only the other 11 states and the 5 inputs. Forward mode
+  // computes every direction independently, so the remaining entries are the same numbers as
+  // with all 19 directions; 16 directions also fill whole SIMD packets.
+  static_assert(kPositionRows.start == 0);
+  constexpr int kFirstActive = kPositionRows.size;
+  constexpr int kActiveStates = kStates - kFirstActive;
+  using Jet = ceres::Jet<double, kActiveStates + kInputs>;
   StateT<Jet> xj;
   InputT<Jet> uj;
-  for (int i = 0; i < kStates; ++i) xj(i) = Jet(x(i), i);
-  for (int i = 0; i < kInputs; ++i) uj(i) = Jet(u(i), kStates + i);
+  for (int i = 0; i < kFirstActive; ++i) xj(i) = Jet(x(i));
+  for (int i = kFirstActive; i < kStates; ++i) xj(i) = Jet(x(i), i - kFirstActive);
+  for (int i = 0; i < kInputs; ++i) uj(i) = Jet(u(i), kActiveStates + i);
   const StateT<Jet> next = RungeKutta<Jet>(c_, ts_, xj, uj);
   Linearisation out;
+  out.F.leftCols<kFirstActive>().setZero();
+  out.F.topLeftCorner<kFirstActive, kFirstActive>().setIdentity();
   for (int i = 0; i < kStates; ++i) {
     out.next(i) = next(i).a;
-    out.F.row(i) = next(i).v.head<kStates>().transpose();
+    out.F.row(i).tail<kActiveStates>() = next(i).v.head<kActiveStates>().transpose();
     out.G.row(i) = next(i).v.tail<kInputs>().transpose();
   }
   return out;
