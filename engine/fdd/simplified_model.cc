@@ -36,7 +36,9 @@ using InputT = Eigen::Matrix<T, kInputs, 1>;
 // out-of-line Jet operators); the operations and their order are unchanged.
 template <typename T>
 [[gnu::flatten]] StateT<T> RawDerivative(const SimplifiedCoefficients& c, const StateT<T>& x, const InputT<T>& s) {
-  const Eigen::Matrix<T, 5, 1> controls = c.mix.cast<T>() * s + c.mix_offset.cast<T>();
+  // Constant coefficients stay double (double × Jet scales the derivative part only; the Eigen
+  // expressions, hence the order of the sums, are those of the all-Jet form).
+  const Eigen::Matrix<T, 5, 1> controls = c.mix * s + c.mix_offset;
   const T dcol = controls(0), dlon = controls(1), dlat = controls(2), dr = controls(3);
   const T omega = controls(4);  // rotor at its commanded speed
 
@@ -51,7 +53,7 @@ template <typename T>
       cth * spsi, sphi * sth * spsi + cphi * cpsi, cphi * sth * spsi - sphi * cpsi, -sth,
       sphi * cth, cphi * cth;
   const Eigen::Matrix<T, 3, 1> v_b(u, v, w);
-  const Eigen::Matrix<T, 3, 1> wind_n(T(c.wind_n), T(c.wind_e), T(c.wind_d));
+  const Eigen::Vector3d wind_n(c.wind_n, c.wind_e, c.wind_d);
   const Eigen::Matrix<T, 3, 1> air = v_b - r_nb.transpose() * wind_n;
   const T ua = air(0), va = air(1), wa = air(2);
 
@@ -59,17 +61,19 @@ template <typename T>
   const T tip = omega * c.radius;
   const T mu2 = (ua * ua + va * va) / (tip * tip);
   const T mu_z = wa / tip;
+  const T pitch_term = dcol * (1.0 / 3.0 + 0.5 * mu2);  // loop-invariant part of CT
   T lambda = T(c.inflow_start);
   T ct = T(0.0);
   for (int i = 0; i < kInflowNewtonSteps; ++i) {
-    ct = 0.5 * c.a_sigma * (dcol * (1.0 / 3.0 + 0.5 * mu2) + 0.5 * (mu_z - lambda));
-    const T big = mu2 + (lambda - mu_z) * (lambda - mu_z);
+    ct = 0.5 * c.a_sigma * (pitch_term + 0.5 * (mu_z - lambda));
+    const T slip = lambda - mu_z;
+    const T big = mu2 + slip * slip;
     const T root = sqrt(big);
     const T g = 2.0 * c.eta * lambda * root - ct;
-    const T dg = 2.0 * c.eta * root + 2.0 * c.eta * lambda * (lambda - mu_z) / root + 0.25 * c.a_sigma;
+    const T dg = 2.0 * c.eta * root + 2.0 * c.eta * lambda * slip / root + 0.25 * c.a_sigma;
     lambda = lambda - g / dg;
   }
-  ct = 0.5 * c.a_sigma * (dcol * (1.0 / 3.0 + 0.5 * mu2) + 0.5 * (mu_z - lambda));
+  ct = 0.5 * c.a_sigma * (pitch_term + 0.5 * (mu_z - lambda));
   const T thrust_scale = c.rho * tip * tip * c.disk;
   const T thrust = ct * thrust_scale;
   const T v_induced = lambda * tip;
@@ -141,7 +145,7 @@ template <typename T>
 
 template <typename T>
 StateT<T> RungeKutta(const SimplifiedCoefficients& c, double h, const StateT<T>& x, const InputT<T>& s) {
-  const StateT<T> offset = c.offset.cast<T>();
+  const State& offset = c.offset;
   const StateT<T> k1 = RawDerivative<T>(c, x, s) + offset;
   const StateT<T> k2 = RawDerivative<T>(c, StateT<T>(x + (0.5 * h) * k1), s) + offset;
   const StateT<T> k3 = RawDerivative<T>(c, StateT<T>(x + (0.5 * h) * k2), s) + offset;
