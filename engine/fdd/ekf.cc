@@ -124,8 +124,12 @@ EkfUpdateResult Ekf::Update(const MeasurementVector& y) {
   const Matrix<kStates, kStates> KSKt = K * S * K.transpose();
   result.residual_variance = KSKt.diagonal();
 
-  const StateMatrix I_KH = StateMatrix::Identity() - K * H_;
-  StateMatrix P = I_KH * P_ * I_KH.transpose() + K * R_ * K.transpose();
+  // H is the selection [I 0] and R is diagonal: K H = [K 0] and K R = K diag(R) exactly, without
+  // the two general products (the same numbers: every other term of their sums is a zero).
+  StateMatrix I_KH = StateMatrix::Identity();
+  I_KH.leftCols<kMeasurements>() -= K;
+  const Matrix<kStates, kMeasurements> KR = K * options_.measurement_noise.asDiagonal();
+  StateMatrix P = I_KH * P_ * I_KH.transpose() + KR * K.transpose();
   P = 0.5 * (P + P.transpose()).eval();
   const State x = x_ + result.residual;
   if (!x.allFinite() || !P.allFinite()) {
