@@ -39,13 +39,14 @@ template <typename T>
   // Constant coefficients stay double (double × Jet scales the derivative part only; the Eigen
   // expressions, hence the order of the sums, are those of the all-Jet form).
   const Eigen::Matrix<T, 5, 1> controls = c.mix * s + c.mix_offset;
-  const T dcol = controls(0), dlon = controls(1), dlat = controls(2), dr = controls(3);
-  const T omega = controls(4);  // rotor at its commanded speed
+  // References, not copies: a Jet is 17 doubles.
+  const T &dcol = controls(0), &dlon = controls(1), &dlat = controls(2), &dr = controls(3);
+  const T& omega = controls(4);  // rotor at its commanded speed
 
-  const T u = x(3), v = x(4), w = x(5);
-  const T phi = x(6), theta = x(7), psi = x(8);
-  const T p = x(9), q = x(10), r = x(11);
-  const T a1 = x(12), b1 = x(13);
+  const T &u = x(3), &v = x(4), &w = x(5);
+  const T &phi = x(6), &theta = x(7), &psi = x(8);
+  const T &p = x(9), &q = x(10), &r = x(11);
+  const T &a1 = x(12), &b1 = x(13);
   const T sphi = sin(phi), cphi = cos(phi), sth = sin(theta), cth = cos(theta);
   const T spsi = sin(psi), cpsi = cos(psi);
   Eigen::Matrix<T, 3, 3> r_nb;
@@ -55,7 +56,7 @@ template <typename T>
   const Eigen::Matrix<T, 3, 1> v_b(u, v, w);
   const Eigen::Vector3d wind_n(c.wind_n, c.wind_e, c.wind_d);
   const Eigen::Matrix<T, 3, 1> air = v_b - r_nb.transpose() * wind_n;
-  const T ua = air(0), va = air(1), wa = air(2);
+  const T &ua = air(0), &va = air(1), &wa = air(2);
 
   // Main rotor: momentum-theory inflow by full Newton steps (heli-model.md §2.4, no CT clip).
   const T tip = omega * c.radius;
