@@ -250,7 +250,9 @@ TEST(CampaignCliTest, LimitRunsTheFirstFlightsAndResumeCompletesThem) {
 
 TEST(CampaignCliTest, ThreeKillsAtRandomMomentsThenResumeGiveTheUninterruptedHash) {
   const std::string dir = test::FreshDirectory("campaign_kill");
-  constexpr int kFlights = 60;
+  // Enough flights that the campaign outlasts the first kill moment (448 ms) with a wide margin:
+  // 60 flights took 0.46 s on 2 threads once the EKF step was 3x cheaper, so no kill landed.
+  constexpr int kFlights = 240;
   WriteFile(dir + "/spec.toml", SmallSpec(kFlights));
   const std::string spec = dir + "/spec.toml";
   ASSERT_EQ(test::Run(kShc + " campaign run " + spec + " --db " + dir + "/ref.sqlite --threads 2").exit_code, 0);
@@ -282,7 +284,9 @@ TEST(CampaignCliTest, ThreeKillsAtRandomMomentsThenResumeGiveTheUninterruptedHas
 
 TEST(CampaignCliTest, SigintCommitsAndExits130WithAResumeHint) {
   const std::string dir = test::FreshDirectory("campaign_sigint");
-  WriteFile(dir + "/spec.toml", SmallSpec(60));
+  // 240 flights outlast the 0.6 s before the signal (60 took 0.46 s on 2 threads: a skip).
+  constexpr int kFlights = 240;
+  WriteFile(dir + "/spec.toml", SmallSpec(kFlights));
   const std::string db = dir + "/out.sqlite";
   const std::string run = kShc + " campaign run " + dir + "/spec.toml --db " + db + " --threads 2";
   const test::CommandResult r =
@@ -291,7 +295,7 @@ TEST(CampaignCliTest, SigintCommitsAndExits130WithAResumeHint) {
   EXPECT_NE(r.out.find("code=130"), std::string::npos) << r.out << r.err;
   EXPECT_NE(r.err.find("--resume"), std::string::npos) << r.err;
   ASSERT_EQ(test::Run(run + " --resume").exit_code, 0);
-  EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM flight"), 120);
+  EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM flight"), 2 * kFlights);
 }
 
 TEST(CampaignCliTest, ReplayOfTwentyRandomFlightsMatchesTheirRows) {
