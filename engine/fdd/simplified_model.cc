@@ -32,16 +32,21 @@ using InputT = Eigen::Matrix<T, kInputs, 1>;
 
 // ẋ = f_c(x, u) without the trim offset. Equations in the file comment of simplified_model.h and
 // docs/fdd.md §1; they follow engine/model/airframe.cc term by term where kept.
+// flatten: inline the Jet arithmetic (about 40% of the EKF step was call and copy overhead of
+// out-of-line Jet operators); the operations and their order are unchanged.
 template <typename T>
-StateT<T> RawDerivative(const SimplifiedCoefficients& c, const StateT<T>& x, const InputT<T>& s) {
-  const Eigen::Matrix<T, 5, 1> controls = c.mix.cast<T>() * s + c.mix_offset.cast<T>();
-  const T dcol = controls(0), dlon = controls(1), dlat = controls(2), dr = controls(3);
-  const T omega = controls(4);  // rotor at its commanded speed
+[[gnu::flatten]] StateT<T> RawDerivative(const SimplifiedCoefficients& c, const StateT<T>& x, const InputT<T>& s) {
+  // Constant coefficients stay double (double × Jet scales the derivative part only; the Eigen
+  // expressions, hence the order of the sums, are those of the all-Jet form).
+  const Eigen::Matrix<T, 5, 1> controls = c.mix * s + c.mix_offset;
+  // References, not copies: a Jet is 17 doubles.
+  const T &dcol = controls(0), &dlon = controls(1), &dlat = controls(2), &dr = controls(3);
+  const T& omega = controls(4);  // rotor at its commanded speed
 
-  const T u = x(3), v = x(4), w = x(5);
-  const T phi = x(6), theta = x(7), psi = x(8);
-  const T p = x(9), q = x(10), r = x(11);
-  const T a1 = x(12), b1 = x(13);
+  const T &u = x(3), &v = x(4), &w = x(5);
+  const T &phi = x(6), &theta = x(7), &psi = x(8);
+  const T &p = x(9), &q = x(10), &r = x(11);
+  const T &a1 = x(12), &b1 = x(13);
   const T sphi = sin(phi), cphi = cos(phi), sth = sin(theta), cth = cos(theta);
   const T spsi = sin(psi), cpsi = cos(psi);
   Eigen::Matrix<T, 3, 3> r_nb;
@@ -49,25 +54,27 @@ StateT<T> RawDerivative(const SimplifiedCoefficients& c, const StateT<T>& x, con
       cth * spsi, sphi * sth * spsi + cphi * cpsi, cphi * sth * spsi - sphi * cpsi, -sth,
       sphi * cth, cphi * cth;
   const Eigen::Matrix<T, 3, 1> v_b(u, v, w);
-  const Eigen::Matrix<T, 3, 1> wind_n(T(c.wind_n), T(c.wind_e), T(c.wind_d));
+  const Eigen::Vector3d wind_n(c.wind_n, c.wind_e, c.wind_d);
   const Eigen::Matrix<T, 3, 1> air = v_b - r_nb.transpose() * wind_n;
-  const T ua = air(0), va = air(1), wa = air(2);
+  const T &ua = air(0), &va = air(1), &wa = air(2);
 
   // Main rotor: momentum-theory inflow by full Newton steps (heli-model.md §2.4, no CT clip).
   const T tip = omega * c.radius;
   const T mu2 = (ua * ua + va * va) / (tip * tip);
   const T mu_z = wa / tip;
+  const T pitch_term = dcol * (1.0 / 3.0 + 0.5 * mu2);  // loop-invariant part of CT
   T lambda = T(c.inflow_start);
   T ct = T(0.0);
   for (int i = 0; i < kInflowNewtonSteps; ++i) {
-    ct = 0.5 * c.a_sigma * (dcol * (1.0 / 3.0 + 0.5 * mu2) + 0.5 * (mu_z - lambda));
-    const T big = mu2 + (lambda - mu_z) * (lambda - mu_z);
+    ct = 0.5 * c.a_sigma * (pitch_term + 0.5 * (mu_z - lambda));
+    const T slip = lambda - mu_z;
+    const T big = mu2 + slip * slip;
     const T root = sqrt(big);
     const T g = 2.0 * c.eta * lambda * root - ct;
-    const T dg = 2.0 * c.eta * root + 2.0 * c.eta * lambda * (lambda - mu_z) / root + 0.25 * c.a_sigma;
+    const T dg = 2.0 * c.eta * root + 2.0 * c.eta * lambda * slip / root + 0.25 * c.a_sigma;
     lambda = lambda - g / dg;
   }
-  ct = 0.5 * c.a_sigma * (dcol * (1.0 / 3.0 + 0.5 * mu2) + 0.5 * (mu_z - lambda));
+  ct = 0.5 * c.a_sigma * (pitch_term + 0.5 * (mu_z - lambda));
   const T thrust_scale = c.rho * tip * tip * c.disk;
   const T thrust = ct * thrust_scale;
   const T v_induced = lambda * tip;
@@ -139,7 +146,7 @@ StateT<T> RawDerivative(const SimplifiedCoefficients& c, const StateT<T>& x, con
 
 template <typename T>
 StateT<T> RungeKutta(const SimplifiedCoefficients& c, double h, const StateT<T>& x, const InputT<T>& s) {
-  const StateT<T> offset = c.offset.cast<T>();
+  const State& offset = c.offset;
   const StateT<T> k1 = RawDerivative<T>(c, x, s) + offset;
   const StateT<T> k2 = RawDerivative<T>(c, StateT<T>(x + (0.5 * h) * k1), s) + offset;
   const StateT<T> k3 = RawDerivative<T>(c, StateT<T>(x + (0.5 * h) * k2), s) + offset;
@@ -226,16 +233,26 @@ State SimplifiedModel::Step(const State& x, const Input& u) const {
 }
 
 SimplifiedModel::Linearisation SimplifiedModel::StepWithJacobians(const State& x, const Input& u) const {
-  using Jet = ceres::Jet<double, kStates + kInputs>;
+  // f_c does not read the position p_N (states 0..2): ∂f/∂p_N is exactly the identity on p_N and
+  // zero elsewhere, so the Jets carry only the other 11 states and the 5 inputs. Forward mode
+  // computes every direction independently, so the remaining entries are the same numbers as
+  // with all 19 directions; 16 directions also fill whole SIMD packets.
+  static_assert(kPositionRows.start == 0);
+  constexpr int kFirstActive = kPositionRows.size;
+  constexpr int kActiveStates = kStates - kFirstActive;
+  using Jet = ceres::Jet<double, kActiveStates + kInputs>;
   StateT<Jet> xj;
   InputT<Jet> uj;
-  for (int i = 0; i < kStates; ++i) xj(i) = Jet(x(i), i);
-  for (int i = 0; i < kInputs; ++i) uj(i) = Jet(u(i), kStates + i);
+  for (int i = 0; i < kFirstActive; ++i) xj(i) = Jet(x(i));
+  for (int i = kFirstActive; i < kStates; ++i) xj(i) = Jet(x(i), i - kFirstActive);
+  for (int i = 0; i < kInputs; ++i) uj(i) = Jet(u(i), kActiveStates + i);
   const StateT<Jet> next = RungeKutta<Jet>(c_, ts_, xj, uj);
   Linearisation out;
+  out.F.leftCols<kFirstActive>().setZero();
+  out.F.topLeftCorner<kFirstActive, kFirstActive>().setIdentity();
   for (int i = 0; i < kStates; ++i) {
     out.next(i) = next(i).a;
-    out.F.row(i) = next(i).v.head<kStates>().transpose();
+    out.F.row(i).tail<kActiveStates>() = next(i).v.head<kActiveStates>().transpose();
     out.G.row(i) = next(i).v.tail<kInputs>().transpose();
   }
   return out;
