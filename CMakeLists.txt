@@ -24,7 +24,22 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Boost 1.74 REQUIRED)            # header-only parts: Random (Sobol), Math (intervals)
 find_package(Threads REQUIRED)
-find_package(LAPACK REQUIRED)
+# BLAS and LAPACK: OpenBLAS, pthreads flavour (libopenblas-pthread-dev), linked by full path from its
+# own directory; scripts/setup points the system's libblas.so.3 / liblapack.so.3 (which Ceres and
+# CSDP load) at the same flavour, so one OpenBLAS serves the whole process, run with one thread
+# (the CLI sets it; tests get OPENBLAS_NUM_THREADS=1). Not ATLAS: the same LMI came out different
+# in the 9th digit from one process to the next (its kernels depend on operand alignment). Not the
+# serial flavour: Debian builds it without locking, and concurrent calls from the TBB workers
+# (SLICOT's DARE in two flights at once) corrupted results. docs/lmi.md §"Determinism".
+find_library(SHC_OPENBLAS openblas
+             PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/openblas-pthread /usr/lib/openblas-pthread
+             NO_DEFAULT_PATH)
+if(NOT SHC_OPENBLAS)
+  message(FATAL_ERROR "OpenBLAS (pthreads) not found: install libopenblas-pthread-dev (scripts/setup)")
+endif()
+add_library(shc_dep_lapack INTERFACE)
+target_link_libraries(shc_dep_lapack INTERFACE ${SHC_OPENBLAS})
+add_library(shc::lapack ALIAS shc_dep_lapack)
 include(cmake/ShcDependencies.cmake)         # CSDP, SLICOT, Random123 (no CMake configs shipped)
 # Optional: OpenMPI for `shc campaign run --mpi` (docs/SCALING.md); without it the rest builds.
 find_package(MPI COMPONENTS C QUIET)

@@ -5,14 +5,14 @@ find_path(CSDP_INCLUDE_DIR declarations.h PATH_SUFFIXES csdp REQUIRED)
 find_library(CSDP_LIBRARY sdp REQUIRED)
 add_library(shc_dep_csdp INTERFACE)
 target_include_directories(shc_dep_csdp SYSTEM INTERFACE ${CSDP_INCLUDE_DIR})
-target_link_libraries(shc_dep_csdp INTERFACE ${CSDP_LIBRARY} LAPACK::LAPACK m)
+target_link_libraries(shc_dep_csdp INTERFACE ${CSDP_LIBRARY} shc::lapack m)
 target_compile_definitions(shc_dep_csdp INTERFACE NOSHORTS)
 add_library(shc::csdp ALIAS shc_dep_csdp)
 
 # SLICOT (libslicot-dev): Fortran routines (SB02OD for the DARE).
 find_library(SLICOT_LIBRARY slicot REQUIRED)
 add_library(shc_dep_slicot INTERFACE)
-target_link_libraries(shc_dep_slicot INTERFACE ${SLICOT_LIBRARY} LAPACK::LAPACK)
+target_link_libraries(shc_dep_slicot INTERFACE ${SLICOT_LIBRARY} shc::lapack)
 add_library(shc::slicot ALIAS shc_dep_slicot)
 
 # Random123 (librandom123-dev): header-only counter-based generators.

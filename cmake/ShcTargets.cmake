@@ -46,5 +46,7 @@ function(shc_add_test name)
     set(ARG_TIMEOUT 600)
   endif()
   add_test(NAME ${name} COMMAND ${name})
-  set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT})
+  # One OpenBLAS thread, as the CLI runs it (CMakeLists.txt, docs/lmi.md §"Determinism").
+  set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
+                       ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
 endfunction()

@@ -2,6 +2,8 @@
 
 #include <filesystem>
 
+#include <dlfcn.h>
+
 #include "engine/io/atomic_file.h"
 
 namespace shc::cli {
@@ -11,6 +13,34 @@ std::string DefaultModelPath() {
   std::error_code ec;
   if (std::filesystem::exists(relative, ec)) return relative;
   return std::string(SHC_DATA_DIR) + "/" + relative;
+}
+
+std::string BlasLibraryDescription() {
+  void* dgemm = ::dlsym(RTLD_DEFAULT, "dgemm_");
+  Dl_info info{};
+  if (dgemm == nullptr || ::dladdr(dgemm, &info) == 0 || info.dli_fname == nullptr) return "unknown";
+  std::string out = info.dli_fname;
+  using Config = char* (*)();
+  using Parallel = int (*)();
+  const auto config = reinterpret_cast<Config>(::dlsym(RTLD_DEFAULT, "openblas_get_config"));
+  const auto parallel = reinterpret_cast<Parallel>(::dlsym(RTLD_DEFAULT, "openblas_get_parallel"));
+  Dl_info config_info{};
+  const bool same_library = config != nullptr && ::dladdr(reinterpret_cast<void*>(config), &config_info) != 0 &&
+                            config_info.dli_fbase == info.dli_fbase;
+  using Threads = int (*)();
+  const auto threads = reinterpret_cast<Threads>(::dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+  if (same_library && parallel != nullptr && threads != nullptr) {
+    const int mode = parallel();  // 0 sequential, 1 pthreads, 2 OpenMP
+    const int n = threads();
+    out += std::string(" (") + config() + ", " + (mode == 0 ? "sequential" : mode == 1 ? "pthreads" : "OpenMP") +
+           ", " + std::to_string(n) + (n == 1 ? " thread)" : " threads)");
+  }
+  return out;
+}
+
+void UseOneBlasThread() {
+  using SetThreads = void (*)(int);
+  if (const auto set = reinterpret_cast<SetThreads>(::dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set(1);
 }
 
 io::ModelFile LoadModelOrThrow(const std::string& path) {

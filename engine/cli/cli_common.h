@@ -43,6 +43,16 @@ class GateFailure : public std::runtime_error {
 /// else under the source tree this binary was built from.
 std::string DefaultModelPath();
 
+/// The library that BLAS calls bind to in this process (CSDP's and SLICOT's: the first `dgemm_` in
+/// the global scope), with OpenBLAS's configuration, threading and thread count if it is OpenBLAS,
+/// e.g. ".../openblas-pthread/libopenblas.so.0 (OpenBLAS 0.3.21 ..., pthreads, 1 thread)".
+std::string BlasLibraryDescription();
+
+/// Runs OpenBLAS on the calling thread (openblas_set_num_threads(1)), if OpenBLAS is loaded: the
+/// campaign's parallelism is TBB's, and one BLAS thread keeps every solve's summation order fixed.
+/// Called once by main() before any command.
+void UseOneBlasThread();
+
 /// Loads a model file or throws InputError with all its diagnostics.
 io::ModelFile LoadModelOrThrow(const std::string& path);
 

@@ -11,10 +11,11 @@
 
 int main(int argc, char** argv) {
   using namespace shc::cli;
+  UseOneBlasThread();
   CLI::App app{"shc: Monte Carlo fault-campaign engine for self-healing control of single-rotor "
                "unmanned helicopters"};
   app.set_version_flag("--version", std::string("shc ") + shc::kEngineVersion + " (git " +
-                                        shc::kGitRevision + ")");
+                                        shc::kGitRevision + ")\nblas: " + BlasLibraryDescription());
   RegisterModelCommands(app);
   RegisterReportCommands(app);
   RegisterCampaignStoreCommands(app);

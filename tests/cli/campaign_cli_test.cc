@@ -364,6 +364,47 @@ TEST(CampaignCliTest, LmiDesignsArePersistedAndReusedByResumeAndReplay) {
   EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM synthesis"), designs);  // replay writes nothing
 }
 
+// The LMI designs of a campaign are a function of their bucket alone, in any process: four cold
+// runs of the first 20 envelope flights, started together (different heap layouts and timings),
+// solve the same designs to the last bit and fly the same flights. Under ATLAS (LD_PRELOAD of its
+// libblas/liblapack) this fails: two trials gave 3 and 2 distinct hashes in 4 runs, from objectives
+// that differ in the 9th digit (CMakeLists.txt, docs/lmi.md); at 12 flights it did not show.
+TEST(CampaignCliTest, LmiDesignsAreIdenticalInEveryProcess) {
+  constexpr int kRuns = 4;
+  const std::string dir = test::FreshDirectory("campaign_lmi_processes");
+  const std::string spec = std::string(SHC_SOURCE_DIR) + "/campaigns/envelope.toml";
+  std::string command = "(";
+  for (int k = 0; k < kRuns; ++k) {
+    command += kShc + " campaign run " + spec + " --limit 20 --threads 1 --db " + dir + "/run" + std::to_string(k) +
+               ".sqlite > /dev/null 2>&1 & ";
+  }
+  command += "wait)";
+  ASSERT_EQ(test::Run(command).exit_code, 0);
+  auto designs = [](const std::string& db) {
+    sqlite3* handle = nullptr;
+    EXPECT_EQ(sqlite3_open_v2(db.c_str(), &handle, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK) << db;
+    std::string rows;
+    sqlite3_stmt* stmt = nullptr;
+    sqlite3_prepare_v2(handle, "SELECT key, quote(objective), margins_json FROM synthesis ORDER BY key", -1, &stmt,
+                       nullptr);
+    while (sqlite3_step(stmt) == SQLITE_ROW) {
+      for (int c = 0; c < 3; ++c) rows += std::string(reinterpret_cast<const char*>(sqlite3_column_text(stmt, c))) + "|";
+      rows += "\n";
+    }
+    sqlite3_finalize(stmt);
+    sqlite3_close(handle);
+    return rows;
+  };
+  const std::string first = designs(dir + "/run0.sqlite");
+  EXPECT_GE(Count(dir + "/run0.sqlite", "SELECT COUNT(*) FROM synthesis WHERE actuator >= 0"), 3) << first;
+  EXPECT_EQ(Count(dir + "/run0.sqlite", "SELECT COUNT(*) FROM flight"), 60);  // 20 flights x 3 arms
+  for (int k = 1; k < kRuns; ++k) {
+    const std::string db = dir + "/run" + std::to_string(k) + ".sqlite";
+    EXPECT_EQ(designs(db), first) << "run " << k;
+    EXPECT_EQ(Hash(db), Hash(dir + "/run0.sqlite")) << "run " << k;
+  }
+}
+
 // `shc synth SPEC --library --db FILE` precomputes designs into the campaign's database; a second
 // call and the campaign run (--resume) load them instead of solving.
 TEST(CampaignCliTest, SynthLibraryPrecomputesIntoTheCampaignDatabase) {

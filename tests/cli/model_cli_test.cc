@@ -22,6 +22,19 @@ TEST(CliTest, VersionNamesTheGitRevision) {
   EXPECT_NE(r.out.find("(git "), std::string::npos) << r.out;
 }
 
+TEST(CliTest, LmiSolverRunsOnOneThreadOfOpenBlas) {
+  // CSDP's and SLICOT's BLAS calls bind to OpenBLAS (pthreads flavour, thread-safe) running one
+  // thread (CMakeLists.txt): ATLAS gave LMI designs that differ between identical processes, the
+  // serial flavour corrupted concurrent calls, more BLAS threads would compete with TBB's.
+  const test::CommandResult r = test::Run(kShc + " --version");
+  ASSERT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.out.find("blas: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("openblas"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("openblas-pthread"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("pthreads, 1 thread)"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("atlas"), std::string::npos) << r.out;
+}
+
 TEST(CliTest, HelpEverywhereExitsZero) {
   for (const char* args : {"--help", "model --help", "model trim --help", "model linearize --help",
                            "model step --help"}) {
