@@ -32,7 +32,7 @@ std::string Replaced(std::string s, const std::string& from, const std::string& 
   return at == std::string::npos ? s : s.replace(at, from.size(), to);
 }
 
-TEST(FddCliTest, TrainTwiceSameBytesEqualToTheCommittedWeights) {
+TEST(FddCliTest, TrainTwiceSameBytesAndTheCommittedWeights) {
   const std::string dir = test::FreshDirectory("lnn_train");
   const test::CommandResult a = test::Run(kShc + " lnn train " + kSpec + " -o " + dir + "/a.json");
   ASSERT_EQ(a.exit_code, 0) << a.err;
@@ -44,9 +44,32 @@ TEST(FddCliTest, TrainTwiceSameBytesEqualToTheCommittedWeights) {
   EXPECT_GT(j["actuators"]["left"]["train_samples"].get<int>(), 0);
   const std::string first = test::ReadAll(dir + "/a.json");
   EXPECT_FALSE(first.empty());
-  EXPECT_EQ(first, test::ReadAll(dir + "/b.json"));
-  EXPECT_EQ(first, test::ReadAll(kCommittedWeights))
-      << "retraining with campaigns/lnn/xcell60.toml no longer reproduces campaigns/models/lnn-xcell60.json";
+  EXPECT_EQ(first, test::ReadAll(dir + "/b.json"));  // same machine, same bytes
+  // The committed file: the same provenance exactly, the same numbers up to the BLAS. The
+  // training flights' hover LQR comes from SLICOT on OpenBLAS, whose kernels are picked per CPU
+  // (DYNAMIC_ARCH, docs/lmi.md §"Determinism"); ATLAS → OpenBLAS moved the weights by 3.3e-13 at
+  // most (absolute; W entries are 5e-7 … 0.57). A change of the model, the spec or the fit moves
+  // them by far more than kCrossMachineWeights.
+  constexpr double kCrossMachineWeights = 1e-10;
+  const nlohmann::json fresh = nlohmann::json::parse(first);
+  const nlohmann::json committed = nlohmann::json::parse(test::ReadAll(kCommittedWeights));
+  for (const char* key : {"format", "format_version", "model_hash", "training_spec_hash", "seed", "engine_version",
+                          "flights", "lost_flights"}) {
+    EXPECT_EQ(fresh[key], committed[key]) << key;
+  }
+  for (const char* servo : {"left", "right", "back", "tail"}) {
+    const nlohmann::json& f = fresh["actuators"][servo];
+    const nlohmann::json& c = committed["actuators"][servo];
+    EXPECT_EQ(f["train_samples"], c["train_samples"]) << servo;
+    EXPECT_EQ(f["validation_samples"], c["validation_samples"]) << servo;
+    ASSERT_EQ(f["W"].size(), c["W"].size()) << servo;
+    for (std::size_t i = 0; i < f["W"].size(); ++i) {
+      EXPECT_NEAR(f["W"][i].get<double>(), c["W"][i].get<double>(), kCrossMachineWeights) << servo << " W" << i;
+    }
+    for (const char* scalar : {"b", "train_rmse", "validation_rmse"}) {
+      EXPECT_NEAR(f[scalar].get<double>(), c[scalar].get<double>(), kCrossMachineWeights) << servo << " " << scalar;
+    }
+  }
 }
 
 TEST(FddCliTest, CalibratePrintsGammaAndTheBound) {
