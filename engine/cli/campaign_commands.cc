@@ -165,13 +165,7 @@ int RunRun(const RunCliOptions& o, int mpi_ranks = 0) {
   }
   const campaign::CampaignInfo info = InfoOf(c);
   std::unique_ptr<campaign::SqliteStore> store;
-  if (exists) {
-    Result<std::unique_ptr<campaign::SqliteStore>> opened = campaign::SqliteStore::Open(o.db);
-    if (!opened.ok()) throw InputError(opened.errors());
-    store = std::move(opened).value();
-    std::vector<Diagnostic> differ = campaign::CompareCampaigns(store->campaign(), o.db, info, o.spec);
-    if (!differ.empty()) throw InputError(differ);
-  }
+  if (exists) store = OpenSameCampaignOrThrow(o.db, info, o.spec);
   FlightContext context = BaseContextOrThrow(c);  // before Create: a failed trim leaves no file
   if (!store) {
     Result<std::unique_ptr<campaign::SqliteStore>> created = campaign::SqliteStore::Create(o.db, info);

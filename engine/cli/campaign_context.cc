@@ -3,6 +3,7 @@
 #include <chrono>
 #include <stdexcept>
 #include <utility>
+#include <vector>
 
 #include "engine/cli/cli_common.h"
 #include "engine/common/version.h"
@@ -31,7 +32,7 @@ campaign::CampaignInfo InfoOf(const campaign::Campaign& c) {
   return info;
 }
 
-// The flight context without the controller library (a failed trim is bad input: exit 2).
+// The flight context without the controller library (a failed trim is a runtime_error: exit 1).
 FlightContext BaseContextOrThrow(const campaign::Campaign& c) {
   FlightContext context = MakeFlightContext(c.params, c.lnn);
   if (!context.trim.converged) {
@@ -57,6 +58,15 @@ FlightContext ContextOrThrow(const campaign::Campaign& c, control::ControllerSto
   FlightContext context = BaseContextOrThrow(c);
   AddControllerLibrary(&context, c, store);
   return context;
+}
+
+std::unique_ptr<campaign::SqliteStore> OpenSameCampaignOrThrow(const std::string& db, const campaign::CampaignInfo& info,
+                                                               const std::string& spec_path) {
+  Result<std::unique_ptr<campaign::SqliteStore>> opened = campaign::SqliteStore::Open(db);
+  if (!opened.ok()) throw InputError(opened.errors());
+  std::vector<Diagnostic> differ = campaign::CompareCampaigns(opened.value()->campaign(), db, info, spec_path);
+  if (!differ.empty()) throw InputError(differ);
+  return std::move(opened).value();
 }
 
 // The synthesis table of the results database `db` as the library's store.

@@ -31,6 +31,11 @@ void AddControllerLibrary(FlightContext* context, const campaign::Campaign& c, c
 /// BaseContextOrThrow + AddControllerLibrary.
 FlightContext ContextOrThrow(const campaign::Campaign& c, control::ControllerStore* store = nullptr);
 
+/// The existing results database `db`, refused (InputError naming `db`) if it belongs to another
+/// campaign than `info` (spec, model, LNN weights, engine version: campaign::CompareCampaigns).
+std::unique_ptr<campaign::SqliteStore> OpenSameCampaignOrThrow(const std::string& db, const campaign::CampaignInfo& info,
+                                                               const std::string& spec_path);
+
 /// The synthesis table of the results database `db` as a library store (read_only: Save ignored).
 std::unique_ptr<campaign::SqliteControllerStore> SynthesisStoreOrThrow(const std::string& db, bool read_only);
 

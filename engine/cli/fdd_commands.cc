@@ -134,7 +134,7 @@ struct CalibrateOptions {
 
 // Campaign-spec calibration flights by default: as many as the training spec's [calibration]
 // default (0 of 50 above γ bounds the false-alarm probability by 0.058); 50 flights of the
-// paper-7-2 scene (180 s, lmi) take about 25 s.
+// paper-7-2 scene (180 s, lmi) take about 20 s here.
 constexpr int kCampaignCalibrationFlights = 50;
 
 nlohmann::json Distribution(std::vector<double> values) {

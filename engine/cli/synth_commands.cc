@@ -8,13 +8,14 @@
 
 #include <chrono>
 #include <cmath>
-#include <filesystem>
-#include <optional>
-#include <vector>
+#include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "engine/cli/campaign_context.h"
 #include "engine/cli/cli_common.h"
@@ -140,10 +141,7 @@ std::unique_ptr<campaign::SqliteControllerStore> CampaignStoreOrThrow(const camp
   const campaign::CampaignInfo info = InfoOf(c);
   std::error_code ec;
   if (std::filesystem::exists(db, ec)) {
-    Result<std::unique_ptr<campaign::SqliteStore>> opened = campaign::SqliteStore::Open(db);
-    if (!opened.ok()) throw InputError(opened.errors());
-    std::vector<Diagnostic> differ = campaign::CompareCampaigns(opened.value()->campaign(), db, info, spec);
-    if (!differ.empty()) throw InputError(differ);
+    OpenSameCampaignOrThrow(db, info, spec);
   } else {
     Result<std::unique_ptr<campaign::SqliteStore>> created = campaign::SqliteStore::Create(db, info);
     if (!created.ok()) throw InputError(created.errors());
@@ -184,7 +182,8 @@ void RunSynth(const SynthOptions& o) {
     if (!store) return;
     (*j)["db"] = o.db;
     (*j)["num_loads"] = library.num_loads();
-    (*j)["stored_designs"] = store->Rows().ok() ? store->Rows().value() : -1;
+    const Result<std::int64_t> rows = store->Rows();
+    (*j)["stored_designs"] = rows.ok() ? rows.value() : -1;
     if (!store->error().empty()) throw std::runtime_error(store->error());
   };
   if (!o.library) {

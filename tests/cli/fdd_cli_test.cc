@@ -24,6 +24,7 @@ const std::string kSmallCalibration = " --flights 5 --duration 10";
 // The §7.2 scene (lmi controller, ISBP references): three flights of its first 5 s.
 const std::string kCampaign = std::string(SHC_SOURCE_DIR) + "/campaigns/paper-7-2.toml";
 const std::string kSmallCampaignCalibration = " --flights 3 --duration 5";
+constexpr double kCampaignThreshold = 403212.8594349488;  // [fdd] threshold of campaigns/paper-7-2.toml
 constexpr double kGammaTolerance = 1e-12;  // γ is an order statistic times the margin: exact but for rounding
 
 std::string Replaced(std::string s, const std::string& from, const std::string& to) {
@@ -131,9 +132,18 @@ TEST(FddCliTest, CalibrateOnACampaignSpecFliesItsScene) {
   EXPECT_EQ(j["false_alarm_estimate"], 0.0);
   constexpr double kBoundTolerance = 1e-12;  // closed form vs Boost's Beta quantile
   EXPECT_NEAR(j["false_alarm_upper_95"].get<double>(), 1.0 - std::pow(0.05, 1.0 / 3.0), kBoundTolerance);
-  EXPECT_GT(j["spec_threshold"].get<double>(), 0.0);
-  EXPECT_GE(j["flights_above_spec_threshold"].get<int>(), 0);
-  EXPECT_LE(j["flights_above_spec_threshold"].get<int>(), 3);
+  // The spec's own [fdd] threshold, and how many of the three flights exceed it: all of them if
+  // the smallest persistent maximum does, none if the largest does not, otherwise one or two.
+  const double spec_threshold = j["spec_threshold"].get<double>();
+  EXPECT_EQ(spec_threshold, kCampaignThreshold);
+  const int above_spec = j["flights_above_spec_threshold"].get<int>();
+  if (persistent["min"].get<double>() > spec_threshold) {
+    EXPECT_EQ(above_spec, 3);
+  } else if (persistent["max"].get<double>() <= spec_threshold) {
+    EXPECT_EQ(above_spec, 0);
+  } else {
+    EXPECT_TRUE(above_spec == 1 || above_spec == 2) << above_spec;
+  }
 
   // p = 0.5, margin 1: the ⌈0.5 · 4⌉ = 2nd order statistic, the median of three; the largest is
   // above it. Same flights (same seeds), so the same maxima.
