@@ -1,4 +1,4 @@
--- shc results database, schema version 1 (DESIGN §6; campaign-metrics.md §1).
+-- shc results database, schema version 1 (docs/design.md §6; docs/metrics.md §1).
 --
 -- This file is the single source of the schema: CMake embeds it verbatim into the shc binary
 -- (engine/campaign/results_schema.h.in), and engine/campaign/store.cc applies exactly this text,

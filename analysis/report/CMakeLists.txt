@@ -1,4 +1,4 @@
-# Statistical report of a results database (DESIGN §7, issue 6): reads schemas/results.sql views,
+# Statistical report of a results database (docs/design.md §7): reads schemas/results.sql views,
 # computes every rate with its intervals, renders HTML (gnuplot SVG), Markdown and JSON, and
 # evaluates --require gates. Does file I/O and runs gnuplot as a subprocess: not a numerical module.
 shc_add_library(report

@@ -26,7 +26,7 @@ inline constexpr int kSupportedSchemaVersion = 1;
 /// `PRAGMA application_id` of an shc results database ("SHC1").
 inline constexpr std::int32_t kResultsApplicationId = 0x53484331;
 
-/// The seven outcomes of DESIGN §3, in the schema's order. "Safe" means reached_goal.
+/// The seven outcomes of docs/design.md §3, in the schema's order. "Safe" means reached_goal.
 inline constexpr const char* kOutcomeNames[] = {"reached_goal", "collision", "lost_control",
                                                 "saturated_unrecovered", "timeout",
                                                 "infeasible_synthesis", "error"};

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// The statistical report of a results database (DESIGN §7, issue 6, docs/REPORT.md): per
+/// The statistical report of a results database (docs/design.md §7, docs/REPORT.md): per
 /// campaign and per arm, every proportion as {k, n, p, wilson_95, clopper_pearson_95} (both
 /// two-sided 95 %), event rates per flight hour with the Garwood interval, distributions with
 /// Wilks bounds, the detection-deadline table, the recoverability map, stratified tables, paired

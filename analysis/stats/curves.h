@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// Curves for the report: the running estimate of a rate with its Wilson band versus N (to show
-/// convergence, campaign-metrics.md §2) and the ROC of a detection threshold from two samples of
+/// convergence, docs/metrics.md §2) and the ROC of a detection threshold from two samples of
 /// scores (e.g. per-flight WSSR maxima before onset or in fault-free flights = negatives, after
 /// onset = positives).
 ///

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// The single writer of a campaign (DESIGN §5): TBB workers Push finished FlightRecords into a
+/// The single writer of a campaign (docs/design.md §5): TBB workers Push finished FlightRecords into a
 /// bounded queue; one std::thread drains it into a ResultSink (normally SqliteStore) and commits a
 /// batch every `batch_rows` rows or `batch_interval` after the batch's first row, whichever comes
 /// first. A row is durable once its batch commits; a kill loses at most the open batch.

@@ -7,7 +7,7 @@
 ///
 /// Coordinates: Constant consumes none; Uniform, Normal and TruncatedNormal consume one continuous
 /// coordinate; Choice consumes one *stratified* coordinate (discrete factors are stratified, never
-/// QMC coordinates, campaign-metrics.md §2).
+/// QMC coordinates, docs/metrics.md §3).
 ///
 /// Validation (error channel 2): Validate() lists every broken rule as a shc::Diagnostic naming
 /// "<key>.<field>". Sample() and Mean() assume a valid dispersion.

@@ -30,7 +30,7 @@ double Seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
 }
 
-// Applied == sampled (campaign-metrics.md §3.5), checked twice: the FlightSpec handed to Fly
+// Applied == sampled (docs/metrics.md §4), checked twice: the FlightSpec handed to Fly
 // against the draws, and the ground truth the flight recorded against the FlightSpec.
 std::string ReadBackMismatch(const FlightSpec& flight, const std::string& sampled_json,
                              const std::string& applied_json, const FlightRecord& r) {

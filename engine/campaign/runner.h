@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// The campaign runner (DESIGN §5): flies every (flight index, arm) of a campaign on a TBB worker
+/// The campaign runner (docs/design.md §5): flies every (flight index, arm) of a campaign on a TBB worker
 /// pool and hands the records to one BatchWriter (one writer thread, batched transactions).
 ///
 /// Work: the tasks are the flights of the slice (see Slice) × the spec's arms, visited by
@@ -16,7 +16,7 @@
 /// Failures: any exception thrown while sampling or flying one task becomes a row with outcome
 /// `error` and the exception's message; the campaign goes on. A row whose applied parameters
 /// (read back from the FlightSpec and from the record's ground truth) differ from the sampled ones
-/// is also stored as `error` (campaign-metrics.md §3.5).
+/// is also stored as `error` (docs/metrics.md §4).
 ///
 /// Interruption: when `*stop` becomes true the workers start no new task, the writer commits
 /// what finished and RunCampaign returns with `interrupted` set; rerun with resume to finish.

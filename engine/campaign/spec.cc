@@ -32,7 +32,7 @@ using Json = nlohmann::json;
 // periods; a campaign of more than 2³¹ flights does not fit the LHS permutation tables.
 constexpr double kMaxDurationS = 3600.0;
 constexpr std::int64_t kMaxFlights = std::int64_t{1} << 31;
-// The model is valid near hover (heli-model.md §1); scene nodes farther than this from the start
+// The model is valid near hover (docs/model.md §1); scene nodes farther than this from the start
 // are a unit error (mm for m), not a mission.
 constexpr double kMaxSceneExtentM = 1000.0;
 // Sensor noise scale: 0 = noiseless; 100× the published σ is far beyond any sensor of this class.

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Campaign specs (DESIGN §5): a strict TOML file that says which flights a campaign flies, and
+/// Campaign specs (docs/design.md §5): a strict TOML file that says which flights a campaign flies, and
 /// the mapping of flight i to its shc::FlightSpec. The format is documented key by key in
 /// schemas/campaign.schema.json and in the comment block at the top of every shipped spec.
 ///
@@ -14,7 +14,7 @@
 /// bias, incipient ramp, sensor-noise scale, initial offset north, east, down — each only when
 /// it is dispersed (Uniform, Normal, TruncatedNormal). Constants consume no coordinate.
 /// The flight seed is RandomStream(campaign seed, i, StreamId("flight")).Bits(); all arms of a
-/// flight share it (common random numbers, DESIGN §4).
+/// flight share it (common random numbers, docs/design.md §4).
 ///
 /// Thread-safety: a loaded CampaignSpec is an immutable value; SampleFlight is reentrant.
 

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// The results store of a campaign (DESIGN §5–§6): a ResultSink interface that the runner writes
+/// The results store of a campaign (docs/design.md §5–§6): a ResultSink interface that the runner writes
 /// FlightRecords to, an in-memory sink for tests, and the SQLite store whose schema is
 /// schemas/results.sql (embedded verbatim at build time). Also the order-independent content hash
 /// of the flight results and the merge of shards. Batching across threads is in batch_writer.h.

@@ -1,6 +1,6 @@
 // shc campaign check | shc campaign run | shc fly | shc replay
 //
-// Exit codes (DESIGN §1): 0 success; 2 bad input (spec, options, database of another campaign),
+// Exit codes (docs/design.md §1): 0 success; 2 bad input (spec, options, database of another campaign),
 // nothing written; 1 internal failure, including a campaign that finished with `error` rows (the
 // database is complete and lists them); 130 when Ctrl-C (SIGINT) or SIGTERM stopped `campaign
 // run`: the open batch was committed and `--resume` finishes the campaign. `shc replay` exits 0

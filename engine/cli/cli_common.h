@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Shared pieces of the `shc` subcommands: the exit-code contract of DESIGN §1 and helpers.
+/// Shared pieces of the `shc` subcommands: the exit-code contract of docs/design.md §1 and helpers.
 ///   0 success · 1 internal failure · 2 bad input (names file, field, rule) · 3 a --require'd gate failed
 
 #include <stdexcept>

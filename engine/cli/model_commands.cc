@@ -19,7 +19,7 @@
 namespace shc::cli {
 namespace {
 
-// Upper end of the model's validity: advance ratio μ < 0.15 (heli-model.md §1) ≈ 20 m/s.
+// Upper end of the model's validity: advance ratio μ < 0.15 (docs/model.md §1) ≈ 20 m/s.
 constexpr double kMaxTrimSpeed = 20.0;
 
 struct ModelOptions {

@@ -180,7 +180,7 @@ AntiWindupResult Synthesize(const ExtendedSystem& sys, const LqrWeights& weights
   result.solver_code = sdp.solver_code;
   result.certificate.block_names = sdp.block_names;
   result.certificate.block_margins = sdp.margins;
-  // The solver's status is advisory (reference/sdp-lmi.md §1.2): a stalled run whose last
+  // The solver's status is advisory (docs/lmi.md §8.2): a stalled run whose last
   // iterate satisfies every LMI still gives a certified (if possibly suboptimal) design; all
   // the physical checks below apply to it as well.
   result.solver_converged = sdp.status == SdpStatus::kOptimal;

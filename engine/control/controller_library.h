@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// Controller library: verified anti-windup designs (helicopter_synthesis.h) cached by bucket so
-/// a campaign solves each distinct LMI once (DESIGN §3 step 5).
+/// a campaign solves each distinct LMI once (docs/design.md §3 step 5).
 ///
 /// Key. A design in deviation coordinates about an equilibrium is translation invariant (the
 /// hover model does not depend on position, ψ_ref = 0), so the ISBP centre is NOT in the key;

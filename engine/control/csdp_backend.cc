@@ -40,7 +40,7 @@ T* CAlloc(std::size_t count) {
 
 paramstruc MakeParams(const SdpOptions& options) {
   // CSDP 6.2 defaults (lib/initparams.c), except perturbobj = 0: with the default objective
-  // perturbation the returned y can violate the LMI by ~1e-9 (reference/sdp-lmi.md §1.2).
+  // perturbation the returned y can violate the LMI by ~1e-9 (docs/lmi.md §8.2).
   paramstruc p{};
   p.axtol = 1.0e-8;
   p.atytol = 1.0e-8;

@@ -5,7 +5,7 @@
 ///     min a'y   s.t.   sum_i y_i A_i - C = Z >= 0,     with  a = c,  A_i = F_i,
 ///                                                      C = margin I - F_0,
 ///
-/// so the LMI unknowns are CSDP's free dual variables (reference/sdp-lmi.md §1). The returned y
+/// so the LMI unknowns are CSDP's free dual variables (docs/lmi.md §8.1). The returned y
 /// is accepted only after our own check: for every block, a Cholesky factorisation of
 /// F_b(y) - verify_fraction * margin_b * I (blocks with margin 0: F_b(y) + tol * scale_b * I)
 /// must succeed, with F_b re-evaluated by the block's own Eigen code.

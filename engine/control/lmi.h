@@ -7,7 +7,7 @@
 /// where each block F_b is written ONCE, with Eigen, as a function of the matrix-valued
 /// unknowns (exactly as in the paper), and the affine data (F_b0, F_bi) are obtained by
 /// evaluating it at y = 0 and at every unit vector e_i:  F_bi = F_b(e_i) - F_b(0)
-/// (docs/lmi.md, reference/sdp-lmi.md §3). The block functions must therefore be affine in
+/// (docs/lmi.md §8.3). The block functions must therefore be affine in
 /// the unknowns; Vectorize() checks this at a random point and rejects non-affine blocks.
 ///
 /// Unknowns are registered as SymVar (n(n+1)/2 entries, upper triangle column by column),

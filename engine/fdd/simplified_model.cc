@@ -58,7 +58,7 @@ template <typename T>
   const Eigen::Matrix<T, 3, 1> air = v_b - r_nb.transpose() * wind_n;
   const T &ua = air(0), &va = air(1), &wa = air(2);
 
-  // Main rotor: momentum-theory inflow by full Newton steps (heli-model.md §2.4, no CT clip).
+  // Main rotor: momentum-theory inflow by full Newton steps (docs/model.md §2.4, no CT clip).
   const T tip = omega * c.radius;
   const T mu2 = (ua * ua + va * va) / (tip * tip);
   const T mu_z = wa / tip;

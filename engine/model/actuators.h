@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Servo actuators and actuator faults (heli-model.md §4; seed chapter §2.2).
+/// Servo actuators and actuator faults (docs/model.md §4; seed chapter §2.2).
 ///
 /// Per control period the controller issues a normalised command v ∈ ℝ⁵ (left, right, back, tail,
 /// rotor speed). A fault on failable actuator i applies the actuator health coefficient (AHC)

@@ -22,7 +22,7 @@ double Clip(double x, double limit) { return std::clamp(x, -limit, limit); }
 // Shape-preserving C¹ interpolation (Fritsch–Carlson PCHIP) of a digitized derivative curve
 // against edgewise airspeed, clamped at both ends. The curves are even in the airspeed (flight
 // direction does not matter), so the slope at 0 is 0: a piecewise-linear table would put a kink at
-// hover that no linearisation can represent (docs/model.md, tail rotor).
+// hover that no linearisation can represent (docs/model.md §2.9).
 double Interpolate(const TailTable& grid, const TailTable& values, double x) {
   constexpr int n = kTailTableSize;
   if (x <= grid[0]) return values[0];

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Continuous-time dynamics of the X-Cell 60 SE airframe (Gavrilets 2015; heli-model.md §2):
+/// Continuous-time dynamics of the X-Cell 60 SE airframe (Gavrilets 2015; docs/model.md §2):
 /// 6-DOF rigid body with quaternion attitude, main-rotor thrust by the momentum-theory inflow
 /// iteration, lumped rotor/Bell-Hiller flapping (a1, b1), engine + PI governor, fuselage, main-rotor
 /// wake factor, linear tail rotor, vertical fin and horizontal stabiliser, with the sign
@@ -23,7 +23,7 @@
 
 namespace shc::model {
 
-/// Main-rotor thrust and inflow at one operating point (heli-model.md §2.4).
+/// Main-rotor thrust and inflow at one operating point (docs/model.md §2.4).
 struct InflowSolution {
   double thrust_coefficient = 0.0;   ///< CT after clipping to ±CTmax
   double inflow_ratio = 0.0;         ///< λ0

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// 120° CCPM swashplate mixing (heli-model.md §4.2; ArduPilot H3_120), tail and rotor-speed
+/// 120° CCPM swashplate mixing (docs/model.md §4.2; ArduPilot H3_120), tail and rotor-speed
 /// channel scaling. Servo positions are normalised, s ∈ [−1, 1]; blade pitch angles in rad.
 ///
 ///   [s_L]           [ 1   0.5   +√3/2 ] [δcol]        δcol = k_s (s_L + s_R + s_B)/3

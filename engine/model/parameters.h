@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// Every parameter of the X-Cell 60 SE helicopter model (Gavrilets, Handbook of UAVs 2015, ch. 15,
-/// Table 15.1; see shared/reference/heli-model.md §3), with its unit, plus the actuator data of §4,
+/// Table 15.1; see docs/model.md §3), with its unit, plus the actuator data of §4,
 /// the sign resolutions R1–R9 of §6 as switches, and the integration settings.
 ///
 /// One `Visit` per struct lists the fields once; that list drives TOML loading with strict checks
@@ -23,7 +23,7 @@ struct Range {
   static constexpr Range Any() { return {-1e300, 1e300, false}; }
 };
 
-/// Airspeed grid [m/s] of the digitized tail-rotor derivative curves (heli-model.md §5.1).
+/// Airspeed grid [m/s] of the digitized tail-rotor derivative curves (docs/model.md §5.1).
 inline constexpr int kTailTableSize = 11;
 using TailTable = std::array<double, kTailTableSize>;
 
@@ -105,7 +105,7 @@ struct TailRotorParameters {
   double arm_m = 0.91;                        ///< ltr, behind the c.g. (also the fin c.p.)
   double height_m = 0.08;                     ///< htr, above the c.g. (also the fin)
   /// Digitized Yv_tr [1/s] and Yδr_tr [m/s²/rad] of Figs. 15.8–15.9 against trim airspeed
-  /// (option (a) of heli-model.md §2.9) on the grid `airspeed_grid_m_s`.
+  /// (option (a) of docs/model.md §2.9) on the grid `airspeed_grid_m_s`.
   TailTable airspeed_grid_m_s = {0, 1, 2, 3, 5, 7.5, 10, 12, 15, 20, 25};
   TailTable side_velocity_derivative_per_s = {-0.042, -0.042, -0.044, -0.047, -0.048, -0.052,
                                               -0.060, -0.065, -0.072, -0.080, -0.086};
@@ -169,7 +169,7 @@ struct AirframeParameters {
   }
 };
 
-/// Actuators (heli-model.md §4): command limits, 120° CCPM gearing, rate limits, servo dynamics.
+/// Actuators (docs/model.md §4): command limits, 120° CCPM gearing, rate limits, servo dynamics.
 struct ActuatorParameters {
   double collective_limit_rad = 0.183;
   double cyclic_limit_rad = 0.096;            ///< radius of the cyclic ring
@@ -206,7 +206,7 @@ struct ActuatorParameters {
   }
 };
 
-/// Sign resolutions of heli-model.md §6. `true` applies the resolution; `false` restores the
+/// Sign resolutions of docs/model.md §6. `true` applies the resolution; `false` restores the
 /// equation exactly as printed in the source (for the "switches really switch" test).
 struct Resolutions {
   bool r1_dihedral_away_from_wind = true;     ///< +(1/τe)(∂b1/∂μv) va/ΩR

@@ -2,7 +2,7 @@
 /// @file
 /// State layouts of the helicopter, defined once as named slices (PX4 ekf2 style).
 ///
-/// Airframe state (17), heli-model.md §2.2, frames as docs/frames.md:
+/// Airframe state (17), docs/model.md §2.2, frames as docs/frames.md:
 ///   p_NB_N  [m]      position of the c.g. in the flat-earth NED frame
 ///   v_NB_B  [m/s]    velocity of the c.g. in body axes (u, v, w)
 ///   q_NB    [-]      unit quaternion body→NED, scalar first (q0, q1, q2, q3)

@@ -56,7 +56,7 @@ struct TrimFunctor {
 }  // namespace
 
 TrimResult Trim(const HeliParameters& params, double speed_m_s) {
-  // Starting point of heli-model.md §5.2: δcol ≈ 0.1, δr_cmd ≈ 0.07, ωi ≈ 26, the rest 0.
+  // Starting point of docs/model.md §5.2: δcol ≈ 0.1, δr_cmd ≈ 0.07, ωi ≈ 26, the rest 0.
   double z[kUnknowns] = {0.1, 0.0, 0.0, 0.07 + params.tail_rotor.pitch_trim_offset_rad, 0.0, 0.0,
                          0.0, 0.0, 26.0};
   ceres::Problem problem;

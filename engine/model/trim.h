@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Trim for hover and level forward flight (heli-model.md §5.2), solved with Ceres.
+/// Trim for hover and level forward flight (docs/model.md §5.2), solved with Ceres.
 ///
 /// Unknowns z = [δcol δlon δlat δr θ φ a1 b1 ωi] (rad, rad, rad, rad, rad, rad, rad, rad, rad).
 /// Given ground speed U [m/s] north, ψ = 0, no climb, Ω = Ωc = Ωnom (the governor's integral

@@ -1,9 +1,9 @@
 #pragma once
 /// @file
-/// One SHC flight (DESIGN §3): nonlinear plant, actuator fault, sensors, FDD (EKF + WSSR +
+/// One SHC flight (docs/design.md §3): nonlinear plant, actuator fault, sensors, FDD (EKF + WSSR +
 /// isolation bank + LNN identification), reconfigurable tracking controller on the extended
 /// system x = [xh; e] (14 design states + 4 integrators on y = [px py pz ψ]), a reference
-/// sequence along the scene's path, and the outcome of DESIGN §3, at Ts = 0.02 s.
+/// sequence along the scene's path, and the outcome of docs/design.md §3, at Ts = 0.02 s.
 ///
 /// Per period k (t = k Ts):
 ///   y_k = sensors(plant);  FDD step with the command v_{k−1};  arm logic (below);

@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// The record of one flight in one arm: the injected ground truth, the FDD timeline and the FTC
-/// outcome (DESIGN §3, §6; campaign-metrics.md §1). It is what a campaign stores per row and what
+/// outcome (docs/design.md §3, §6; docs/metrics.md §1). It is what a campaign stores per row and what
 /// `shc fly --json` prints. Times in s from the start of the flight; an absent value (nothing
 /// detected, nothing isolated, ...) is std::nullopt and stored as SQL NULL, never as 0.
 
@@ -11,7 +11,7 @@
 
 namespace shc {
 
-/// One of DESIGN §3's outcomes.
+/// One of the outcomes of docs/design.md §3.
 enum class FlightOutcome : int {
   kReachedGoal = 0,
   kCollision,

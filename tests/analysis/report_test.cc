@@ -144,7 +144,7 @@ TEST(ReportDatabase, RefusesFilesThatAreNotShcDatabases) {
   EXPECT_FALSE(ReadDatabase(TempPath("missing.sqlite")).ok());
 }
 
-// 950 of 1000 faulty flights detected → Wilson [0.935, 0.962] (campaign-metrics.md §2); 0 of 299
+// 950 of 1000 faulty flights detected → Wilson [0.935, 0.962] (docs/metrics.md §2); 0 of 299
 // fault-free flights with a false alarm → Clopper–Pearson zero-failure bound < 0.01.
 TEST(Report, PublishedIntervalValues) {
   const std::string path = TempPath("published.sqlite");

@@ -116,7 +116,7 @@ TEST(ServoDynamicsTest, IdentifiedSwashServoHasUnitDcGainAndNinetyDegreesNearThi
   c(0) = 0.1;
   for (int k = 0; k < 4000; ++k) bank.Advance(c, 0.0005);  // 2 s: settled
   EXPECT_NEAR(bank.position()(0), 0.1, 1e-9);
-  // Phase of H(jω) at 29 rad/s: lead-lag + second order (heli-model.md §4.4 check: −90° at 28–30).
+  // Phase of H(jω) at 29 rad/s: lead-lag + second order (docs/model.md §4.4 check: −90° at 28–30).
   const double w = 29.0;
   const double phase = std::atan(w / 104.0) - std::atan(w / 33.0) -
                        std::atan2(2 * 0.5 * 36 * w, 36.0 * 36.0 - w * w);

@@ -1,4 +1,4 @@
-// Linearisation about hover: published analytic poles and gains (heli-model.md §5.1), stability,
+// Linearisation about hover: published analytic poles and gains (docs/model.md §5.1), stability,
 // the R1 switch, the residualised design model.
 
 #include "engine/model/linearize.h"
@@ -123,7 +123,7 @@ TEST(PrintedEquationsTest, R1SwitchedOffBringsBackTheUnstableDihedralPole) {
   const std::vector<Complex> poles = Eigenvalues(LinearizeFull(p, t).A);
   double max_real = -1;
   for (const Complex& e : poles) max_real = std::max(max_real, e.real());
-  // heli-model.md §5.3: "an unstable real pole near +0.11 1/s (from R1)".
+  // docs/model.md §5.3: "an unstable real pole near +0.11 1/s (from R1)".
   EXPECT_NEAR(max_real, 0.11, 0.02);
   // And only R1 is responsible: resolved everything except R1 still shows it.
   HeliParameters only_r1 = HeliParameters{};

@@ -1,4 +1,4 @@
-// 120° CCPM mixing (heli-model.md §4.2).
+// 120° CCPM mixing (docs/model.md §4.2).
 
 #include "engine/model/mixing.h"
 

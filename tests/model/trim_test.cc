@@ -11,9 +11,9 @@
 namespace shc::model {
 namespace {
 
-// heli-model.md §5.3: "Hover trim residual < 1e-9".
+// docs/model.md §5.3: "Hover trim residual < 1e-9".
 constexpr double kTrimResidual = 1e-9;
-// heli-model.md §5.3: "drift < 1e-8 after 1 s".
+// docs/model.md §5.3: "drift < 1e-8 after 1 s".
 constexpr double kTrimDrift = 1e-8;
 constexpr double kDeg = M_PI / 180.0;
 
