@@ -6,3 +6,5 @@ foreach(dir common model fdd fdd_io control planning shc campaign analysis cli s
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+add_subdirectory(docs)  # repository checks: docs citations and the module graph

@@ -1,0 +1,4 @@
+# Repository checks: docs/ is self-contained and every citation of a docs page resolves
+# (docs_links_test); includes and CMake links follow the README's module graph (module_graph_test).
+shc_add_test(docs_links_test SOURCES docs_links_test.cc DEPS shc_test_support LABELS unit TIMEOUT 60)
+shc_add_test(module_graph_test SOURCES module_graph_test.cc DEPS shc_test_support LABELS unit TIMEOUT 60)
