@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Channel 1 of the three error channels (docs/STYLE in the README): programmer errors and broken
+/// Channel 1 of the three error channels (CONTRIBUTING.md, "Error channels"): programmer errors and broken
 /// invariants. `SHC_CHECK(cond) << "context"` throws `std::logic_error` naming the condition, file
 /// and line when `cond` is false. Always on. Never use it for user input (see result.h) or for
 /// numerical outcomes (those are data in result structs).
