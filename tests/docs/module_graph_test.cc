@@ -1,7 +1,8 @@
 // The module graph of the README ("module graph" block) is the real one: every #include of
 // "engine/<module>/…" or "analysis/<module>/…" in engine/ and analysis/, and every shc::<module>
 // a CMakeLists.txt there links, stays inside what the including module may use — its line of the
-// table and, through them, what those modules use. The table lives only in the README.
+// table and, through them, what those modules use — and every module on a line is really used.
+// The table lives only in the README.
 
 #include <map>
 #include <regex>
@@ -107,6 +108,16 @@ std::vector<std::string> LinkViolations(const Graph& g, const std::string& modul
   return out;
 }
 
+// The modules a file names: "engine/<m>/" or "analysis/<m>/" includes and shc::<m> targets.
+std::set<std::string> Uses(const std::string& text) {
+  static const std::regex kUse(R"((?:#\s*include\s+"(?:engine|analysis)/|shc::)([a-z0-9_]+))");
+  std::set<std::string> out;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), kUse); it != std::sregex_iterator(); ++it) {
+    out.insert((*it)[1].str());
+  }
+  return out;
+}
+
 Graph ReadmeGraph() {
   std::string error;
   Graph g = ParseGraph(ReadSourceFile(SourceRoot() / "README.md"), &error);
@@ -139,6 +150,7 @@ TEST(ModuleGraphTest, TheCheckFindsWhatItLooksFor) {
   EXPECT_EQ(IncludeViolations(g, "model", "#include \"engine/fdd/ekf.h\"").size(), 1u);
   EXPECT_EQ(LinkViolations(g, "model", "  DEPS shc::common shc::fdd Eigen3::Eigen  # not shc::planning\n").size(), 1u);
   EXPECT_TRUE(LinkViolations(g, "fdd", "  DEPS shc::model shc::csdp\n").empty());
+  EXPECT_EQ(Join(Uses("#include \"engine/model/x.h\"\n  DEPS shc::common Eigen3::Eigen\n")), "common model");
   ParseGraph("no block here", &error);
   EXPECT_NE(error, "");
 }
@@ -171,6 +183,23 @@ TEST(ModuleGraphTest, IncludesAndLinksFollowTheGraph) {
     }
   }
   EXPECT_GT(includes_checked, 200) << "too few includes found: is " << SHC_SOURCE_DIR << " the source tree?";
+}
+
+// The README's graph is the real one, not a looser one: every module on a line is used.
+TEST(ModuleGraphTest, EveryDeclaredDependencyIsUsed) {
+  const Graph g = ReadmeGraph();
+  for (const auto& [module, dir] : ModuleDirs()) {
+    std::set<std::string> used;
+    for (const std::string& f : SourceFiles(dir, {".h", ".cc", ".h.in", "CMakeLists.txt"})) {
+      for (const std::string& m : Uses(ReadSourceFile(SourceRoot() / f))) used.insert(m);
+    }
+    const auto line = g.find(module);
+    if (line == g.end()) continue;  // reported by EveryModuleHasALineAndEveryLineAModule
+    for (const std::string& d : line->second) {
+      EXPECT_TRUE(used.count(d)) << "README.md: " << module << " is declared to use " << d << ", but nothing in "
+                                 << dir << " includes or links it";
+    }
+  }
 }
 
 }  // namespace
