@@ -161,5 +161,43 @@ TEST_F(ControllerLibraryTest, UnholdableFaultIsCachedAsInfeasible) {
   EXPECT_EQ(library.Get(LeftFault(0.21)).get(), entry.get());
 }
 
+// docs/oracle.md: the oracle's exact (λ, ū) lands in a (λ, ū) cell whose worst corner is not
+// holdable although the fault itself is, while the effective ratio shc estimates lands in a
+// holdable cell. Envelope flight 67: tail, λ = 0.2743, ū = −0.0686 (the tail trims at 0.208).
+TEST_F(ControllerLibraryTest, TheTruthsCellCanBeUnholdableWhereTheTruthIsHoldable) {
+  ControllerLibrary library(*basis_);
+  constexpr int kTail = 3;
+  constexpr double kLambda = 0.2743, kBias = -0.0686;
+  const double s = basis_->trim_servos(kTail);
+  const double v_true = (s - (1.0 - kLambda) * kBias) / kLambda;  // Eq. E103 at hover
+  VectorXd lambda = VectorXd::Ones(5), bias = VectorXd::Zero(5);
+  lambda(kTail) = kLambda;
+  bias(kTail) = kBias;
+  const Headroom exact = SaturationHeadroom(basis_->trim_servos, lambda, bias);
+  EXPECT_TRUE(exact.holdable);
+  EXPECT_NEAR(exact.equilibrium_command(kTail), v_true, 1e-12);
+  EXPECT_LT(v_true, 0.95);
+  // The oracle's request: both coordinates floored, headroom at the cell's worst corner
+  // (λ 0.25, ū −0.10): v = (s + 0.75 · 0.10) / 0.25 > 1.
+  const DesignRequest truth{kTail, kLambda, kBias};
+  const DesignRequest cell = library.Bucket(truth);
+  EXPECT_DOUBLE_EQ(cell.effectiveness, 0.25);
+  EXPECT_DOUBLE_EQ(cell.bias, -0.1);
+  const auto entry = library.Get(truth);
+  EXPECT_FALSE(entry->ok());
+  EXPECT_NEAR(1.0 - entry->saturation_levels(kTail), (s + 0.75 * 0.1) / 0.25, 1e-12);
+  EXPECT_GT(1.0 - entry->saturation_levels(kTail), 1.1);
+  EXPECT_EQ(library.num_solves(), 0);
+  // The true effective ratio s / v_true (0.22) is floored to 0.20: not holdable either.
+  lambda(kTail) = std::floor(s / v_true / 0.05) * 0.05;
+  EXPECT_DOUBLE_EQ(lambda(kTail), 0.2);
+  EXPECT_FALSE(SaturationHeadroom(basis_->trim_servos, lambda, VectorXd::Zero(5), 0.05, 0.05).holdable);
+  // shc's estimate in that flight, λ̂ in [0.25, 0.30) with ū = 0, is holdable: v = s / 0.25.
+  lambda(kTail) = 0.25;
+  const Headroom estimated = SaturationHeadroom(basis_->trim_servos, lambda, VectorXd::Zero(5), 0.05, 0.05);
+  EXPECT_TRUE(estimated.holdable);
+  EXPECT_NEAR(estimated.equilibrium_command(kTail), s / 0.25, 1e-12);
+}
+
 }  // namespace
 }  // namespace shc::control
