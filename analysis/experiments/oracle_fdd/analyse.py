@@ -58,6 +58,21 @@ def table(rows, req, trim):
               f"({cell(o['lam_req']):.2f}, {cell(o['bias_req']):+.2f}) {float(o['veq']):.3f} {o['ok']} {oo}")
 
 
+def same_policy(out):
+    """shc from shcup against oracle_fdd from up: the same fallback in both arms."""
+    db = sqlite3.connect(os.path.join(out, 'shcup.sqlite'))
+    db.execute("attach ? as u", (os.path.join(out, 'up.sqlite'),))
+    rows = db.execute("select s.flight_index, s.outcome, o.outcome from flight s join u.flight o "
+                      "on o.flight_index = s.flight_index and o.arm = 'oracle_fdd' where s.arm = 'shc' "
+                      "order by s.flight_index").fetchall()
+    print(f"shcup vs up: shc safe {sum(r[1] == 'reached_goal' for r in rows)} survive {sum(survive(r[1]) for r in rows)} | "
+          f"oracle_fdd safe {sum(r[2] == 'reached_goal' for r in rows)} survive {sum(survive(r[2]) for r in rows)}")
+    print(f"  survive only shc {[r[0] for r in rows if survive(r[1]) and not survive(r[2])]} "
+          f"only oracle {[r[0] for r in rows if survive(r[2]) and not survive(r[1])]}; "
+          f"safe only shc {[r[0] for r in rows if r[1] == 'reached_goal' != r[2]]} "
+          f"only oracle {[r[0] for r in rows if r[2] == 'reached_goal' != r[1]]}")
+
+
 def main():
     out = sys.argv[1]
     servos = json.load(open(os.path.join(out, 'trim.json')))['trim']['servos']
@@ -66,6 +81,8 @@ def main():
     table(rows, req, trim)
     for v in sys.argv[2:]:
         summary(out, v, trim)
+    if 'up' in sys.argv[2:] and 'shcup' in sys.argv[2:]:
+        same_policy(out)
 
 
 if __name__ == '__main__':
