@@ -449,6 +449,12 @@ int RunReplay(const ReplayOptions& o) {
 int RunRunMpi(const RunCliOptions& o) {
   campaign::MpiSession session;
   if (session.rank() != 0) {
+    // Rank 0 alone decides when to stop. srun (after `scancel --signal=TERM JOBID`) and mpirun
+    // deliver SIGTERM/SIGINT to every rank: a worker that died of it would abort the job while rank
+    // 0 still waits for its flight; ignoring it, the worker finishes that flight and rank 0 commits
+    // it, then sends the stop (exit 130 for the job).
+    std::signal(SIGINT, SIG_IGN);
+    std::signal(SIGTERM, SIG_IGN);
     std::optional<campaign::Campaign> c;
     std::optional<FlightContext> context;
     campaign::ServeFlights([&] {
