@@ -14,7 +14,8 @@
 #
 # cluster_start returns only once `sinfo` shows the node idle (polled, bounded by
 # CLUSTER_START_TIMEOUT_S, default 60 s) and fails otherwise, printing the daemons' logs.
-# Call cluster_stop from an EXIT trap so that the daemons stop on every path.
+# Call cluster_stop from an EXIT trap so that the daemons stop on every path; CLUSTER_PIDS are
+# the pids of the `timeout` wrappers, which pass a TERM on to their daemon.
 
 CLUSTER_DIR=""
 CLUSTER_PIDS=()  # munged, slurmctld, slurmd, in start order
@@ -116,15 +117,18 @@ cluster_start() {
   export SLURM_CONF=$CLUSTER_DIR/slurm.conf
 
   mungekey --create --keyfile="$CLUSTER_DIR/munge/munge.key" --bits=1024
-  munged -F --force --socket="$CLUSTER_DIR/munge/munge.socket.2" --key-file="$CLUSTER_DIR/munge/munge.key" \
+  # Each daemon runs under `timeout`: if the test itself is SIGKILLed (ctest's timeout) and its
+  # EXIT trap never runs, the daemons still end after CLUSTER_LIFETIME_S (default 900 s).
+  local life="timeout --kill-after=15 ${CLUSTER_LIFETIME_S:-900}"
+  $life munged -F --force --socket="$CLUSTER_DIR/munge/munge.socket.2" --key-file="$CLUSTER_DIR/munge/munge.key" \
     --log-file="$CLUSTER_DIR/log/munged.log" --pid-file="$CLUSTER_DIR/run/munged.pid" \
     --seed-file="$CLUSTER_DIR/munge/munged.seed" >>"$CLUSTER_DIR/log/munged.log" 2>&1 &
   CLUSTER_PIDS+=($!)
   cluster_wait_for "munged's socket" test -S "$CLUSTER_DIR/munge/munge.socket.2" || return 1
 
-  slurmctld -D -f "$SLURM_CONF" >>"$CLUSTER_DIR/log/slurmctld.out" 2>&1 &
+  $life slurmctld -D -f "$SLURM_CONF" >>"$CLUSTER_DIR/log/slurmctld.out" 2>&1 &
   CLUSTER_PIDS+=($!)
-  slurmd -D -f "$SLURM_CONF" -N "$CLUSTER_NODE" >>"$CLUSTER_DIR/log/slurmd.out" 2>&1 &
+  $life slurmd -D -f "$SLURM_CONF" -N "$CLUSTER_NODE" >>"$CLUSTER_DIR/log/slurmd.out" 2>&1 &
   CLUSTER_PIDS+=($!)
   cluster_wait_for "node $CLUSTER_NODE idle in sinfo" cluster_node_idle || return 1
   cluster_log "up in $CLUSTER_DIR (slurmctld port ${ports[0]}, slurmd port ${ports[1]}, pids ${CLUSTER_PIDS[*]})"

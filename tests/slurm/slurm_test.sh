@@ -168,7 +168,7 @@ case_sbatch() {
   local spec=$WORK/spec.toml db=$WORK/sbatch.sqlite job
   write_spec "$spec" 40
   local want
-  want=$(single_process_hash "$spec")
+  want=$(single_process_hash "$spec") || exit 1
   job=$(submit "$CAMPAIGN_SBATCH" "$spec" "$db") || { fail "sbatch refused the job"; exit 1; }
   wait_until "end of job $job" job_done "$job"
   check_eq "job state" COMPLETED "$(job_field "$job" JobState)"
@@ -181,13 +181,29 @@ case_sbatch() {
   check_eq "summary lines (one rank 0)" 1 "$(summary_lines "$WORK/shc-campaign-$job.out" | wc -l)"
 }
 
+# A 400-flight (800-task) campaign.sbatch job committing every 16 rows, returned once it has
+# committed 64 (so that it is mid-run); sets SPEC, WANT (the single-process hash) and JOB.
+start_midrun_job() {
+  local db=$1
+  SPEC=$WORK/spec.toml
+  write_spec "$SPEC" 400
+  WANT=$(single_process_hash "$SPEC") || exit 1
+  JOB=$(submit "$CAMPAIGN_SBATCH" "$SPEC" "$db" --batch-rows 16) || { fail "sbatch refused the job"; exit 1; }
+  wait_rows "$db" 64 "$JOB"
+}
+
+# Every (flight, arm) row of the 800 exactly once, and the single-process hash.
+check_complete() {
+  local db=$1
+  check_eq "rows" 800 "$(rows "$db")"
+  check_eq "distinct (flight, arm) rows" 800 "$(distinct_rows "$db")"
+  check_eq "content hash vs single process" "$WANT" "$(hash_of "$db")"
+}
+
 case_requeue() {
-  local spec=$WORK/spec.toml db=$WORK/requeue.sqlite job total=800
-  write_spec "$spec" 400
-  local want
-  want=$(single_process_hash "$spec")
-  job=$(submit "$CAMPAIGN_SBATCH" "$spec" "$db" --batch-rows 16) || { fail "sbatch refused the job"; exit 1; }
-  wait_rows "$db" 64 "$job"
+  local db=$WORK/requeue.sqlite total=800
+  start_midrun_job "$db"
+  local job=$JOB
   scontrol requeue "$job" || { fail "scontrol requeue $job"; exit 1; }
   echo "[${SECONDS}s] requeued $job" >&2
   local at_requeue
@@ -208,18 +224,13 @@ case_requeue() {
   check "the requeue came mid-run ($at_requeue of $total rows at requeue)" test "$at_requeue" -lt "$total"
   check "the second run resumed ($committed already committed, 0 < n < $total)" \
     test "${committed:-0}" -gt 0 -a "${committed:-0}" -lt "$total"
-  check_eq "rows" "$total" "$(rows "$db")"
-  check_eq "distinct (flight, arm) rows" "$total" "$(distinct_rows "$db")"
-  check_eq "content hash vs single process" "$want" "$(hash_of "$db")"
+  check_complete "$db"
 }
 
 case_preempt() {
-  local spec=$WORK/spec.toml db=$WORK/preempt.sqlite job total=800
-  write_spec "$spec" 400
-  local want
-  want=$(single_process_hash "$spec")
-  job=$(submit "$CAMPAIGN_SBATCH" "$spec" "$db" --batch-rows 16) || { fail "sbatch refused the job"; exit 1; }
-  wait_rows "$db" 64 "$job"
+  local db=$WORK/preempt.sqlite total=800
+  start_midrun_job "$db"
+  local job=$JOB
   scancel --signal=TERM --batch "$job" || { fail "scancel --signal=TERM --batch $job"; exit 1; }
   wait_until "end of job $job" job_done "$job"
   check_eq "exit code of the signalled job" 130:0 "$(job_field "$job" ExitCode)"
@@ -232,14 +243,12 @@ case_preempt() {
   check "some but not all rows committed ($kept of $total)" test "$kept" -gt 0 -a "$kept" -lt "$total"
   check_eq "committed rows = flights the job reported flown" "${flown:-none}" "$kept"
   local again
-  again=$(submit "$CAMPAIGN_SBATCH" "$spec" "$db") || { fail "sbatch refused the resubmission"; exit 1; }
+  again=$(submit "$CAMPAIGN_SBATCH" "$SPEC" "$db") || { fail "sbatch refused the resubmission"; exit 1; }
   wait_until "end of job $again" job_done "$again"
   check_eq "exit code of the resubmitted job" 0:0 "$(job_field "$again" ExitCode)"
   check_eq "resubmission resumed from the committed rows" "$kept" \
     "$(committed_of "$(summary_lines "$WORK/shc-campaign-$again.out")")"
-  check_eq "rows" "$total" "$(rows "$db")"
-  check_eq "distinct (flight, arm) rows" "$total" "$(distinct_rows "$db")"
-  check_eq "content hash vs single process" "$want" "$(hash_of "$db")"
+  check_complete "$db"
 }
 
 case_badinput() {
@@ -255,7 +264,7 @@ case_array() {
   local spec=$WORK/spec.toml out=$WORK/shards job
   write_spec "$spec" 60
   local want
-  want=$(single_process_hash "$spec")
+  want=$(single_process_hash "$spec") || exit 1
   job=$(submit --array=1-4 "$SHARDS_SBATCH" "$spec" "$out") || { fail "sbatch refused the array"; exit 1; }
   wait_until "end of every task of array $job" job_done "$job"
   check_eq "array task states" "COMPLETED COMPLETED COMPLETED COMPLETED" "$(job_field "$job" JobState | xargs)"
