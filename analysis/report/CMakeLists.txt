@@ -4,4 +4,4 @@
 shc_add_library(report
   SOURCES database.cc report.cc format.cc markdown.cc html.cc plots.cc gates.cc
   DEPS shc::stats shc::common SQLite::SQLite3 nlohmann_json::nlohmann_json
-  PRIVATE_DEPS shc::io tomlplusplus::tomlplusplus)
+  PRIVATE_DEPS shc::io tomlplusplus::tomlplusplus SQLite::SQLite3)

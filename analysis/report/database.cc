@@ -9,6 +9,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/campaign/results_schema.h"  // the text of schemas/results.sql (generated)
+#include "engine/io/read_only_database.h"
+
 namespace shc::report {
 namespace {
 
@@ -66,14 +69,12 @@ Result<DatabaseContents> ReadDatabase(const std::string& path) {
   if (!std::filesystem::is_regular_file(path, ec)) {
     return std::vector<Diagnostic>{FileError(path, "", "no such results database (not a regular file)")};
   }
-  sqlite3* raw = nullptr;
-  const int open_rc = sqlite3_open_v2(path.c_str(), &raw, SQLITE_OPEN_READONLY, nullptr);
+  // Read-only (immutable where safe): works without write permission and leaves no -wal or
+  // -shm beside the input, accepted or rejected.
+  std::string open_error;
+  sqlite3* raw = io::OpenReadOnlyDatabase(path, &open_error);
   Db db(raw);
-  if (open_rc != SQLITE_OK) {
-    return std::vector<Diagnostic>{
-        FileError(path, "", std::string("cannot open read-only: ") + sqlite3_errmsg(raw))};
-  }
-  sqlite3_busy_timeout(raw, 10000);
+  if (raw == nullptr) return std::vector<Diagnostic>{FileError(path, "", open_error)};
 
   std::int64_t application_id = 0;
   std::string error = Query(raw, "PRAGMA application_id", [&](sqlite3_stmt* s) { application_id = Int(s, 0); });
@@ -101,6 +102,12 @@ Result<DatabaseContents> ReadDatabase(const std::string& path) {
             std::to_string(kSupportedSchemaVersion) + " only")};
   }
   contents.schema_version = static_cast<int>(version);
+  // A row with NULL where schemas/results.sql requires a value (a file whose schema was edited)
+  // is refused, as hash, merge and replay refuse it, instead of being read as 0.
+  for (const char* table : {"campaign", "flight"}) {
+    const std::string tampered = io::NullInRequiredColumns(raw, campaign::internal::kResultsSchemaSql, table);
+    if (!tampered.empty()) return std::vector<Diagnostic>{FileError(path, table, tampered)};
+  }
 
   std::vector<Diagnostic> errors;
   auto check = [&](const std::string& what, const std::string& message) {

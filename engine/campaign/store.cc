@@ -1,11 +1,16 @@
 #include "engine/campaign/store.h"
 
+#include <fcntl.h>
+#include <stdio.h>  // renameat2
 #include <unistd.h>
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <bit>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <string_view>
@@ -18,6 +23,8 @@
 #include "engine/campaign/results_schema.h"
 #include "engine/common/check.h"
 #include "engine/common/hash.h"
+#include "engine/io/read_only_database.h"
+#include "engine/io/writer_lock.h"
 
 namespace shc::campaign {
 namespace {
@@ -260,15 +267,39 @@ std::string NowUtc() {
   return text;
 }
 
-// The file and its directory (where SQLite puts -wal and -shm) are writable.
-bool Writable(const std::string& path) {
-  const fs::path dir = fs::path(path).parent_path();
-  return ::access(path.c_str(), W_OK) == 0 && ::access(dir.empty() ? "." : dir.c_str(), W_OK) == 0;
-}
-
+// Only for a database this process created (a temporary of Create or Merge): never another's.
 void RemoveDatabaseFiles(const std::string& path) {
   std::error_code ec;
   for (const char* suffix : {"", "-wal", "-shm", "-journal"}) fs::remove(path + suffix, ec);
+}
+
+// Creates `path` as a new empty file (O_EXCL: fails if anything is there). "" on success.
+std::string CreateExclusive(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) return std::string("cannot create ") + path + ": " + std::strerror(errno);
+  ::close(fd);
+  return "";
+}
+
+// Renames `from` to `to` unless `to` exists (then EEXIST), with the directory entry made durable.
+// "" on success.
+std::string RenameNoReplace(const std::string& from, const std::string& to) {
+  int rc = ::renameat2(AT_FDCWD, from.c_str(), AT_FDCWD, to.c_str(), RENAME_NOREPLACE);
+  if (rc != 0 && (errno == EINVAL || errno == ENOSYS)) {  // a file system without it: link is exclusive too
+    rc = ::link(from.c_str(), to.c_str());
+    if (rc == 0) ::unlink(from.c_str());
+  }
+  if (rc != 0) {
+    return errno == EEXIST ? std::string("already exists: a results database is never overwritten")
+                           : std::string("cannot rename ") + from + ": " + std::strerror(errno);
+  }
+  const fs::path dir = fs::path(to).parent_path();
+  const int dir_fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dir_fd >= 0) {
+    ::fsync(dir_fd);
+    ::close(dir_fd);
+  }
+  return "";
 }
 
 // The schema and the campaign row, in one transaction. "" on success.
@@ -380,8 +411,8 @@ Result<std::set<FlightKey>> MemorySink::CommittedFlights() {
 
 // ---- SqliteStore --------------------------------------------------------------------------------
 
-SqliteStore::SqliteStore(std::string path, sqlite3* db, StoreOptions options)
-    : path_(std::move(path)), db_(db), options_(options) {}
+SqliteStore::SqliteStore(std::string path, std::shared_ptr<io::WriterLock> lock, sqlite3* db, StoreOptions options)
+    : path_(std::move(path)), lock_(std::move(lock)), db_(db), options_(options) {}
 
 SqliteStore::~SqliteStore() {
   if (in_transaction_) Exec(db_, "ROLLBACK");
@@ -391,51 +422,78 @@ SqliteStore::~SqliteStore() {
 
 Diagnostic SqliteStore::Error(const std::string& what) const { return Diagnostic{path_, 0, 0, "", what}; }
 
+namespace {
+
+// The schema and the campaign row in the new file `temp` (created by this process), closed
+// again, so that only `temp` itself remains (closing the last WAL connection removes -wal and
+// -shm). "" on success.
+std::string BuildDatabase(const std::string& temp, const CampaignInfo& campaign, const StoreOptions& options) {
+  std::string error = CreateExclusive(temp);
+  if (!error.empty()) return error;
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(temp.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK) {
+    error = db != nullptr ? sqlite3_errmsg(db) : "out of memory";
+    sqlite3_close(db);
+    return error;
+  }
+  sqlite3_busy_timeout(db, options.busy_timeout_ms);
+  error = Exec(db, "PRAGMA journal_mode = WAL");  // not inside a transaction
+  if (error.empty()) error = Exec(db, options.synchronous_full ? "PRAGMA synchronous = FULL" : "PRAGMA synchronous = NORMAL");
+  if (error.empty()) error = CreateSchema(db, campaign);
+  if (sqlite3_close(db) != SQLITE_OK && error.empty()) error = "cannot close the new database";
+  return error;
+}
+
+}  // namespace
+
 Result<std::unique_ptr<SqliteStore>> SqliteStore::Create(const std::string& path,
                                                          const CampaignInfo& campaign,
                                                          const StoreOptions& options) {
   SHC_CHECK(!options.read_only) << "Create needs write access";
+  if (path.empty()) return Errors(path, "the database path is empty");
+  // The lock first: the existence check and the creation below cannot race another shc.
+  Result<std::shared_ptr<io::WriterLock>> lock = io::WriterLock::Acquire(path);
+  if (!lock.ok()) return lock.errors();
   std::error_code ec;
-  if (fs::exists(path, ec)) return Errors(path, "already exists: a results database is never overwritten");
-  sqlite3* db = nullptr;
-  const int rc = sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr);
-  std::unique_ptr<SqliteStore> store(new SqliteStore(path, db, options));
-  auto fail = [&](const std::string& what) -> Result<std::unique_ptr<SqliteStore>> {
-    store.reset();
-    RemoveDatabaseFiles(path);
-    return Errors(path, "cannot create the results database: " + what);
-  };
-  if (rc != SQLITE_OK) return fail(db != nullptr ? sqlite3_errmsg(db) : "out of memory");
-  sqlite3_busy_timeout(db, options.busy_timeout_ms);
-  // WAL cannot be entered inside a transaction; a crash before the schema commits leaves a file
-  // without the shc application id, which Open refuses as "not an shc results database".
-  std::string error = Exec(db, "PRAGMA journal_mode = WAL");
-  if (error.empty()) error = Exec(db, options.synchronous_full ? "PRAGMA synchronous = FULL" : "PRAGMA synchronous = NORMAL");
-  if (error.empty()) error = Exec(db, "PRAGMA foreign_keys = ON");
-  if (error.empty()) error = CreateSchema(db, campaign);
-  if (!error.empty()) return fail(error);
-  Status loaded = store->LoadCampaign();
-  if (!loaded.ok()) return fail(FormatDiagnostics(loaded.errors()));
-  Status prepared = store->Prepare();
-  if (!prepared.ok()) return fail(FormatDiagnostics(prepared.errors()));
-  return store;
+  if (fs::exists(fs::symlink_status(path, ec))) return Errors(path, "already exists: a results database is never overwritten");
+  // Built under a temporary name recorded in the lock file and renamed into place whole: a kill
+  // at any moment leaves `path` absent (the next writer removes the recorded temporary) or complete.
+  const std::string temp = lock.value()->BeginCreate();
+  std::string error = BuildDatabase(temp, campaign, options);
+  if (error.empty()) error = RenameNoReplace(temp, path);
+  if (!error.empty()) {
+    RemoveDatabaseFiles(temp);  // created by this call (O_EXCL), never anyone else's
+    lock.value()->EndCreate();
+    return Errors(path, error.rfind("already exists", 0) == 0 ? error : "cannot create the results database: " + error);
+  }
+  lock.value()->EndCreate();
+  return Open(path, options);
 }
 
 Result<std::unique_ptr<SqliteStore>> SqliteStore::Open(const std::string& path, const StoreOptions& options) {
   std::error_code ec;
   if (!fs::exists(path, ec)) return Errors(path, "no such file");
   if (fs::is_directory(path, ec)) return Errors(path, "is a directory, not a results database");
+  if (!fs::is_regular_file(path, ec)) return Errors(path, "is not a regular file, not a results database");
+  std::shared_ptr<io::WriterLock> lock;
   sqlite3* db = nullptr;
-  // A read-only store still opens a writable file read-write, with query_only set: a read-only
-  // connection to a WAL database cannot remove the -wal and -shm files when it closes.
-  const int flags = options.read_only && !Writable(path) ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE;
-  const int rc = sqlite3_open_v2(path.c_str(), &db, flags, nullptr);
-  std::unique_ptr<SqliteStore> store(new SqliteStore(path, db, options));
-  if (rc != SQLITE_OK) {
-    return Errors(path, std::string("cannot open: ") + (db != nullptr ? sqlite3_errmsg(db) : "out of memory"));
+  if (options.read_only) {
+    std::string error;
+    db = io::OpenReadOnlyDatabase(path, &error);
+    if (db == nullptr) return Errors(path, error);
+  } else {
+    // Before anything could be written: a second writer is refused here, at once.
+    Result<std::shared_ptr<io::WriterLock>> acquired = io::WriterLock::Acquire(path);
+    if (!acquired.ok()) return acquired.errors();
+    lock = std::move(acquired).value();
+    if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK) {
+      const std::string error = db != nullptr ? sqlite3_errmsg(db) : "out of memory";
+      sqlite3_close(db);
+      return Errors(path, "cannot open: " + error);
+    }
   }
+  std::unique_ptr<SqliteStore> store(new SqliteStore(path, std::move(lock), db, options));
   sqlite3_busy_timeout(db, options.busy_timeout_ms);
-  if (options.read_only) Exec(db, "PRAGMA query_only = ON");
 
   // Identity before anything that could write to a file that is not ours.
   std::int64_t application_id = 0;
@@ -609,7 +667,15 @@ Result<std::optional<FlightRecord>> SqliteStore::ReadFlight(std::int64_t flight_
   return std::optional<FlightRecord>(std::move(r).value());
 }
 
-Result<std::string> SqliteStore::ContentHash() { return HashDatabase(db_, path_); }
+Result<std::string> SqliteStore::ContentHash() {
+  // A row whose required value is NULL (possible only in a file whose schema was edited) is
+  // refused, as merge and replay refuse it, rather than hashed as if it were a result.
+  for (const char* table : {"campaign", "flight"}) {
+    const std::string tampered = io::NullInRequiredColumns(db_, ResultsSchemaSql(), table);
+    if (!tampered.empty()) return Errors(path_, tampered, table);
+  }
+  return HashDatabase(db_, path_);
+}
 
 // ---- content hash -------------------------------------------------------------------------------
 
@@ -742,16 +808,19 @@ Result<MergeSummary> Merge(const std::vector<std::string>& inputs, const std::st
   }
   if (!errors.empty()) return errors;
 
-  const std::string tmp = output + ".merge-tmp-" + std::to_string(::getpid());
-  RemoveDatabaseFiles(tmp);
+  static std::atomic<int> counter{0};
+  const std::string tmp = output + ".merge-tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
   sqlite3* db = nullptr;
+  bool created = false;  // only a temporary this call created is ever removed
   auto fail = [&](const std::string& what) -> Result<MergeSummary> {
     sqlite3_close(db);
-    RemoveDatabaseFiles(tmp);
+    if (created) RemoveDatabaseFiles(tmp);
     if (!what.empty()) errors.push_back(Diagnostic{output, 0, 0, "", "merge failed: " + what});
     return errors;
   };
-  if (sqlite3_open_v2(tmp.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) != SQLITE_OK) {
+  if (const std::string e = CreateExclusive(tmp); !e.empty()) return fail(e);
+  created = true;
+  if (sqlite3_open_v2(tmp.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_URI, nullptr) != SQLITE_OK) {
     return fail(db != nullptr ? sqlite3_errmsg(db) : "out of memory");
   }
   std::string error = CreateSchema(db, campaigns[0]);
@@ -765,7 +834,9 @@ Result<MergeSummary> Merge(const std::vector<std::string>& inputs, const std::st
       error = attach.error();
       break;
     }
-    sqlite3_bind_text(attach.get(), 1, inputs[i].c_str(), -1, SQLITE_TRANSIENT);
+    // Read-only (immutable where safe): an input is never written and gets no -wal or -shm.
+    const std::string uri = io::ReadOnlyDatabaseUri(inputs[i]);
+    sqlite3_bind_text(attach.get(), 1, uri.c_str(), -1, SQLITE_TRANSIENT);
     if (attach.Step() != SQLITE_DONE) {
       error = inputs[i] + ": cannot attach: " + attach.error();
       break;
@@ -785,9 +856,7 @@ Result<MergeSummary> Merge(const std::vector<std::string>& inputs, const std::st
   if (!QueryInt(db, "SELECT COUNT(*) FROM flight", &flights, &error)) return fail(error);
   if (sqlite3_close(db) != SQLITE_OK) return fail("cannot close the temporary database");
   db = nullptr;
-  fs::rename(tmp, output, ec);
-  if (ec) return fail("cannot rename " + tmp + " to the output: " + ec.message());
-  RemoveDatabaseFiles(tmp);  // a rollback journal is deleted on commit; nothing should remain
+  if (const std::string e = RenameNoReplace(tmp, output); !e.empty()) return fail(e);
   MergeSummary summary;
   summary.inputs = static_cast<int>(inputs.size());
   summary.flights = flights;
@@ -835,7 +904,16 @@ std::optional<std::string> SqliteControllerStore::Load(const std::string& key) {
   if (!s.ok()) return std::nullopt;
   sqlite3_bind_text(s.get(), 1, key.c_str(), -1, SQLITE_TRANSIENT);
   if (s.Step() != SQLITE_ROW) return std::nullopt;
-  return ColumnText(s.get(), 0);
+  std::string text = ColumnText(s.get(), 0);
+  // A row that is there but is not this key's design is reported, not silently solved again.
+  const std::optional<control::LibraryEntry> parsed = control::ParseEntry(text);
+  if (!parsed || parsed->key != key) {
+    corrupt_.push_back(path_ + ": synthesis row '" + key + "': matrices_json is corrupt (" +
+                       (parsed ? "it holds the design of '" + parsed->key + "'" : std::string("does not parse")) +
+                       ")");
+    return std::nullopt;
+  }
+  return text;
 }
 
 void SqliteControllerStore::Save(const control::LibraryEntry& entry, const std::string& serialized) {
@@ -882,6 +960,11 @@ Result<std::int64_t> SqliteControllerStore::Rows() {
 std::string SqliteControllerStore::error() const {
   std::lock_guard lock(mutex_);
   return error_;
+}
+
+std::vector<std::string> SqliteControllerStore::corrupt_designs() const {
+  std::lock_guard lock(mutex_);
+  return corrupt_;
 }
 
 }  // namespace shc::campaign

@@ -25,6 +25,10 @@
 struct sqlite3;
 struct sqlite3_stmt;
 
+namespace shc::io {
+class WriterLock;
+}
+
 namespace shc::campaign {
 
 /// Schema version written to `PRAGMA user_version`; the only version this build reads.
@@ -99,8 +103,9 @@ class MemorySink final : public ResultSink {
 struct StoreOptions {
   /// PRAGMA synchronous = FULL: a committed batch survives power loss, not only kill -9 (NORMAL).
   bool synchronous_full = true;
-  /// Only read (hash, merge inputs): PRAGMA query_only, no journal-mode change, Write refused.
-  /// A writable file is still opened read-write so that closing removes its -wal and -shm.
+  /// Only read (hash, report, replay, merge inputs): opened with SQLITE_OPEN_READONLY (immutable
+  /// when no writer is live and no -wal is beside it: io::OpenReadOnlyDatabase), so it works
+  /// without write permission and leaves no -wal or -shm; no writer lock; Write refused.
   bool read_only = false;
   /// How long to wait for a lock held by another connection [ms].
   int busy_timeout_ms = 10000;
@@ -109,16 +114,24 @@ struct StoreOptions {
 /// One campaign's SQLite results database (schemas/results.sql), in WAL mode. A batch is one
 /// transaction: Write begins it, Commit ends it; rows not committed when the process dies or the
 /// store is destroyed are rolled back, whole. Not thread-safe (one connection, one owner).
+///
+/// One writer per database: a store that may write holds the database's io::WriterLock for its
+/// lifetime (shared by every store of the process on that database), so a second process that
+/// tries to write is refused at once, naming the holder.
 class SqliteStore final : public ResultSink {
  public:
-  /// Creates a new database at `path` with the schema and the campaign row, in one transaction.
-  /// Fails (nothing left behind) if `path` exists or cannot be created.
+  /// Creates a new database at `path` with the schema and the campaign row, under the writer
+  /// lock: built in a temporary file beside `path` (recorded in the lock file) and renamed to
+  /// `path` without replacing anything, so `path` is either absent or a complete database, also
+  /// after a kill at any moment. Fails, leaving nothing behind and touching no file it did not
+  /// create, if `path` exists, the lock is held by another process, or `path` cannot be created.
   static Result<std::unique_ptr<SqliteStore>> Create(const std::string& path,
                                                      const CampaignInfo& campaign,
                                                      const StoreOptions& options = {});
-  /// Opens an existing database. Fails for a missing file, a file that is not an shc results
-  /// database (not SQLite, or no shc application id), and a schema version other than
-  /// kSchemaVersion (newer, older or unknown), each with a message naming the file.
+  /// Opens an existing database (taking the writer lock unless options.read_only). Fails for a
+  /// missing file, one that is not a regular file, a file that is not an shc results database
+  /// (not SQLite, or no shc application id), a schema version other than kSchemaVersion (newer,
+  /// older or unknown), and a lock held by another process, each with a message naming the file.
   static Result<std::unique_ptr<SqliteStore>> Open(const std::string& path,
                                                    const StoreOptions& options = {});
   ~SqliteStore() override;
@@ -142,12 +155,13 @@ class SqliteStore final : public ResultSink {
 
  private:
   friend class SqliteControllerStore;
-  SqliteStore(std::string path, sqlite3* db, StoreOptions options);
+  SqliteStore(std::string path, std::shared_ptr<io::WriterLock> lock, sqlite3* db, StoreOptions options);
   Status Prepare();
   Status LoadCampaign();
   Diagnostic Error(const std::string& what) const;
 
   std::string path_;
+  std::shared_ptr<io::WriterLock> lock_;  // null for a read-only store; released after db_ closes
   sqlite3* db_ = nullptr;
   StoreOptions options_;
   CampaignInfo campaign_;
@@ -169,7 +183,9 @@ class SqliteStore final : public ResultSink {
 /// Uses its own connection (WAL lets it write between the BatchWriter's short batches, waiting up
 /// to StoreOptions::busy_timeout_ms for a lock). Thread-safe: one mutex around the connection.
 /// Load never fails loudly: a missing, unreadable or unparsable row is "not stored" and the library
-/// solves; a failed Save is kept as error() for the caller to report (the flight goes on).
+/// solves; a failed Save is kept as error() for the caller to report (the flight goes on), and a
+/// row that is present but does not parse as its key's design is listed by corrupt_designs() (a
+/// campaign run says it solved it again; replay refuses, since it cannot fly the stored design).
 class SqliteControllerStore final : public control::ControllerStore {
  public:
   /// Opens the existing results database at `path` (Open's checks). `read_only`: Save is ignored
@@ -187,6 +203,9 @@ class SqliteControllerStore final : public control::ControllerStore {
   Result<std::int64_t> Rows();
   /// The first failure of Save, "" if none.
   std::string error() const;
+  /// One message per stored row that Load found corrupt (naming the database, the table and the
+  /// key); empty if none.
+  std::vector<std::string> corrupt_designs() const;
 
  private:
   SqliteControllerStore(std::string path, std::unique_ptr<SqliteStore> store, bool read_only);
@@ -196,6 +215,7 @@ class SqliteControllerStore final : public control::ControllerStore {
   bool read_only_;
   mutable std::mutex mutex_;
   std::string error_;
+  std::vector<std::string> corrupt_;
 };
 
 /// Content hash of the flight results of the database at `path`: 16 hex digits of FNV-1a 64
