@@ -147,8 +147,14 @@ int RunRun(const RunCliOptions& o, int mpi_ranks = 0) {
     throw InputError("--mpi", "this shc was built without MPI (SHC_WITH_MPI=OFF); install libopenmpi-dev and "
                               "rebuild, or run without --mpi (--shard i/N splits a campaign by hand)");
   }
+  // The database is an output: not "", not a device or directory, not the spec (nor, below, the
+  // model or weights). Then one writer per database, before anything is read or written: a
+  // second run on it is refused here, at once, naming the holder.
+  CheckOutputsOrThrow({{"--db", o.db}}, {o.spec});
+  const std::shared_ptr<io::WriterLock> lock = LockDatabaseOrThrow(o.db);
   // Everything that can be wrong with the input is checked before a database exists.
   const campaign::Campaign c = LoadOrThrow(o.spec);
+  CheckOutputsOrThrow({{"--db", o.db}}, InputsOf(c));
   const campaign::Slice slice = ParseSlice(o);
   std::vector<Diagnostic> bad = campaign::ValidateSlice(slice, c.spec.flights);
   if (o.mpi && o.threads != 0) {
@@ -213,6 +219,12 @@ int RunRun(const RunCliOptions& o, int mpi_ranks = 0) {
   if (designs && !designs->error().empty()) {
     std::fprintf(stderr, "warning: %s (later runs and replays solve that design again)\n", designs->error().c_str());
   }
+  if (designs) {
+    for (const std::string& corrupt : designs->corrupt_designs()) {
+      std::fprintf(stderr, "warning: %s: solved again for this run (the row is left as it is; replay refuses it)\n",
+                   corrupt.c_str());
+    }
+  }
   std::string tally;
   for (const auto& [name, n] : s.outcomes) tally += " " + name + " " + std::to_string(n);
   std::fprintf(stderr, "%s: %lld of %lld tasks flown in %.1f s (%lld already committed), %lld traces;%s\n",
@@ -248,6 +260,8 @@ struct FlyOptions {
   std::int64_t flight = 0;
   std::string trace;
   std::string plot;
+  bool trace_given = false;
+  bool plot_given = false;
   bool json = false;
 };
 
@@ -329,8 +343,17 @@ void WriteTraceFiles(const std::string& trace, const FlightResult& result) {
   std::fprintf(stderr, "trace: %s; planned references and sets: %s\n", trace.c_str(), SetsPath(trace).c_str());
 }
 
+// The --trace files (FILE and FILE.sets.csv) and the --plot file, if given (even as "").
+std::vector<io::OutputTarget> TraceTargets(const std::string& trace, bool trace_given) {
+  if (!trace_given) return {};
+  return {{"--trace", trace}, {"--trace (planned sets)", trace.empty() ? trace : SetsPath(trace)}};
+}
+
 void RunFly(const FlyOptions& o) {
   const campaign::Campaign c = LoadOrThrow(o.spec);
+  std::vector<io::OutputTarget> outputs = TraceTargets(o.trace, o.trace_given);
+  if (o.plot_given) outputs.push_back({"--plot", o.plot});
+  CheckOutputsOrThrow(outputs, InputsOf(c));
   const Arm arm = ArmOrThrow(o.arm, c.spec);
   if (o.flight < 0 || o.flight >= c.spec.flights) {
     throw InputError("--flight", "must be in [0, " + std::to_string(c.spec.flights - 1) + "] (got " +
@@ -360,6 +383,7 @@ struct ReplayOptions {
   std::int64_t flight = 0;
   std::string arm;
   std::string trace;
+  bool trace_given = false;
   std::string spec_dir;
   bool json = false;
 };
@@ -402,6 +426,9 @@ int RunReplay(const ReplayOptions& o) {
     throw InputError(std::vector<Diagnostic>{
         {o.db, 0, 0, "campaign.spec_hash", "the stored spec resolves to another spec or LNN hash in this build"}});
   }
+  std::vector<std::string> inputs = InputsOf(*c);
+  inputs.push_back(o.db);
+  CheckOutputsOrThrow(TraceTargets(o.trace, o.trace_given), inputs);
   const Arm arm = ArmOrThrow(o.arm, c->spec);
   Result<std::optional<FlightRecord>> row = store.ReadFlight(o.flight, ArmName(arm));
   if (!row.ok()) throw InputError(row.errors());
@@ -417,6 +444,14 @@ int RunReplay(const ReplayOptions& o) {
   const campaign::Design design = campaign::MakeDesign(c->spec);
   const FlightResult replayed =
       campaign::FlyTask(*c, design, context, o.flight, arm, o.trace.empty() ? 0 : c->spec.traces.every);
+  if (designs && !designs->corrupt_designs().empty()) {
+    // The flight could only be flown with a design solved again: not a replay of the row.
+    std::vector<Diagnostic> corrupt;
+    for (const std::string& m : designs->corrupt_designs()) {
+      corrupt.push_back({o.db, 0, 0, "synthesis", m + ": replay cannot fly the design the run stored"});
+    }
+    throw InputError(corrupt);
+  }
   WriteTraceFiles(o.trace, replayed);
   const std::vector<std::string> differ = campaign::DifferingFields(stored, replayed.record);
   const bool match = differ.empty() && campaign::ContentHashOfRecords({stored}) ==
@@ -521,8 +556,10 @@ void RegisterCampaignCommands(CLI::App& app) {
     fly->has_seed = true;
   });
   fly_cmd->add_option("--flight", fly->flight, "Flight index of the spec to fly")->default_val(0);
-  fly_cmd->add_option("--trace", fly->trace, "Write the decimated trace (traces.every) as CSV, and the planned references with their reachable and invariant sets (lmi mode) to FILE.sets.csv");
-  fly_cmd->add_option("--plot", fly->plot, "Draw the chapter's figures (FDD, path projections) as SVG (gnuplot)");
+  fly_cmd->add_option("--trace", fly->trace, "Write the decimated trace (traces.every) as CSV, and the planned references with their reachable and invariant sets (lmi mode) to FILE.sets.csv")
+      ->each([fly](const std::string&) { fly->trace_given = true; });
+  fly_cmd->add_option("--plot", fly->plot, "Draw the chapter's figures (FDD, path projections) as SVG (gnuplot)")
+      ->each([fly](const std::string&) { fly->plot_given = true; });
   fly_cmd->add_flag("--json", fly->json, "Print the record as JSON");
   fly_cmd->callback([fly] { RunFly(*fly); });
 
@@ -533,7 +570,8 @@ void RegisterCampaignCommands(CLI::App& app) {
   replay_cmd->add_option("database", replay->db, "Results database (.sqlite)")->required();
   replay_cmd->add_option("--flight", replay->flight, "Flight index")->required();
   replay_cmd->add_option("--arm", replay->arm, "Arm (default: the campaign's first)");
-  replay_cmd->add_option("--trace", replay->trace, "Write the replayed trace as CSV (and its planned sets to FILE.sets.csv)");
+  replay_cmd->add_option("--trace", replay->trace, "Write the replayed trace as CSV (and its planned sets to FILE.sets.csv)")
+      ->each([replay](const std::string&) { replay->trace_given = true; });
   replay_cmd->add_option("--spec-dir", replay->spec_dir, "Directory the stored spec's relative paths start from");
   replay_cmd->add_flag("--json", replay->json, "Print stored and replayed records as JSON");
   replay_cmd->callback([replay] {

@@ -17,6 +17,10 @@ campaign::Campaign LoadOrThrow(const std::string& path) {
   return std::move(c).value();
 }
 
+std::vector<std::string> InputsOf(const campaign::Campaign& c) {
+  return {c.spec.file, c.spec.model_path, c.spec.lnn_weights_path};
+}
+
 campaign::CampaignInfo InfoOf(const campaign::Campaign& c) {
   campaign::CampaignInfo info;
   info.name = c.spec.name;

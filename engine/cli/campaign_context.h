@@ -6,6 +6,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "engine/campaign/spec.h"
 #include "engine/campaign/store.h"
@@ -16,6 +17,9 @@ namespace shc::cli {
 
 /// The campaign spec at `path`, every error reported at once.
 campaign::Campaign LoadOrThrow(const std::string& path);
+
+/// The files `c` was read from (spec, model, LNN weights if any): what no output may replace.
+std::vector<std::string> InputsOf(const campaign::Campaign& c);
 
 /// The identity of `c` for the campaign row of its results database.
 campaign::CampaignInfo InfoOf(const campaign::Campaign& c);

@@ -38,6 +38,7 @@ void RunHash(const HashOptions& o) {
 }
 
 void RunMerge(const MergeOptions& o) {
+  CheckOutputsOrThrow({{"-o", o.output}}, o.inputs);
   Result<campaign::MergeSummary> merged = campaign::Merge(o.inputs, o.output);
   if (!merged.ok()) throw InputError(merged.errors());
   std::fprintf(stderr, "merged %d databases, %lld flights, into %s\n", merged.value().inputs,

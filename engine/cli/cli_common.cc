@@ -1,5 +1,6 @@
 #include "engine/cli/cli_common.h"
 
+#include <cstdio>
 #include <filesystem>
 
 #include <dlfcn.h>
@@ -52,6 +53,18 @@ io::ModelFile LoadModelOrThrow(const std::string& path) {
 void WriteOutput(const std::string& path, const std::string& content) {
   const std::string error = io::WriteFileAtomically(path, content);
   if (!error.empty()) throw InputError(std::vector<Diagnostic>{{path, 0, 0, "", error}});
+}
+
+void CheckOutputsOrThrow(const std::vector<io::OutputTarget>& outputs, const std::vector<std::string>& inputs) {
+  std::vector<Diagnostic> bad = io::CheckOutputTargets(outputs, inputs);
+  if (!bad.empty()) throw InputError(bad);
+}
+
+std::shared_ptr<io::WriterLock> LockDatabaseOrThrow(const std::string& db) {
+  Result<std::shared_ptr<io::WriterLock>> lock = io::WriterLock::Acquire(db);
+  if (!lock.ok()) throw InputError(lock.errors());
+  for (const std::string& note : lock.value()->notes()) std::fprintf(stderr, "note: %s: %s\n", db.c_str(), note.c_str());
+  return std::move(lock).value();
 }
 
 }  // namespace shc::cli

@@ -3,6 +3,7 @@
 /// Shared pieces of the `shc` subcommands: the exit-code contract of DESIGN §1 and helpers.
 ///   0 success · 1 internal failure · 2 bad input (names file, field, rule) · 3 a --require'd gate failed
 
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -12,6 +13,8 @@
 
 #include "engine/common/result.h"
 #include "engine/io/model_file.h"
+#include "engine/io/output_path.h"
+#include "engine/io/writer_lock.h"
 
 namespace shc::cli {
 
@@ -58,6 +61,16 @@ io::ModelFile LoadModelOrThrow(const std::string& path);
 
 /// Writes a file atomically or throws InputError naming the path.
 void WriteOutput(const std::string& path, const std::string& content);
+
+/// Every file the command will write (io::CheckOutputTargets: not empty, a regular file if it
+/// exists, not the same file as an input or another output), or InputError with every violation.
+/// Called before any output is written.
+void CheckOutputsOrThrow(const std::vector<io::OutputTarget>& outputs, const std::vector<std::string>& inputs);
+
+/// The writer lock of the results database `db` (io::WriterLock), held by the caller for the
+/// whole command; its notes (a stale lock taken over, an unfinished creation removed) go to
+/// stderr. InputError naming the holder if another process holds it.
+std::shared_ptr<io::WriterLock> LockDatabaseOrThrow(const std::string& db);
 
 /// Eigen matrix → JSON array of rows.
 template <class M>

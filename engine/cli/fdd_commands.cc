@@ -65,6 +65,7 @@ struct TrainOptions {
 
 void RunTrain(const TrainOptions& o) {
   const fdd_io::LnnTrainingSpec spec = LoadSpecOrThrow(o.spec);
+  CheckOutputsOrThrow({{"-o", o.output}}, {o.spec, spec.model_path});
   io::ModelFile model;
   const fdd::FddFlightSetup setup = SetupOrThrow(spec, &model);
   const fdd::LnnTrainingResult trained = fdd::TrainLnn(setup, spec.options);

@@ -28,9 +28,12 @@ void WriteFlightPlot(const FlightResult& result, const Scene& scene, double thre
   if (result.trace.empty()) throw InputError("--plot", "the flight has no trace to plot");
   namespace fs = std::filesystem;
   std::error_code ec;
-  const fs::path dir = fs::temp_directory_path() / ("shc_plot_" + std::to_string(::getpid()));
-  fs::remove_all(dir, ec);
-  fs::create_directories(dir);
+  // A new directory of this process (mkdtemp): the only one removed below.
+  std::string pattern = (fs::temp_directory_path() / "shc_plot_XXXXXX").string();
+  if (::mkdtemp(pattern.data()) == nullptr) {
+    throw InputError(std::vector<Diagnostic>{{path, 0, 0, "--plot", "cannot create a temporary directory for gnuplot"}});
+  }
+  const fs::path dir = pattern;
   {
     std::ofstream data(dir / "trace.dat");
     data.precision(9);

@@ -194,6 +194,7 @@ struct StepOptions {
   std::vector<std::string> inputs;
   double duration = 5.0;
   std::string trace;
+  bool trace_given = false;
 };
 
 void RunStep(const StepOptions& o) {
@@ -202,6 +203,7 @@ void RunStep(const StepOptions& o) {
   for (const std::string& s : o.inputs) steps.push_back(ParseStepInput(s));
   if (!(o.duration > 0.0 && o.duration <= 600.0)) throw InputError("--duration", "must be in (0, 600] s");
   const io::ModelFile m = Load(o.model);
+  if (o.trace_given) CheckOutputsOrThrow({{"--trace", o.trace}}, {o.model.model_path.empty() ? DefaultModelPath() : o.model.model_path});
   const TrimResult t = TrimOrThrow(m, o.model.speed);
   Plant plant(m.params, t.state, t.servos);
   std::ostringstream csv;
@@ -284,7 +286,8 @@ void RegisterModelCommands(CLI::App& app) {
   AddModelOptions(step, &step_opts->model);
   step->add_option("--input", step_opts->inputs, "Servo step ACTUATOR:DELTA@TIME (repeatable), e.g. left:0.05@1");
   step->add_option("--duration", step_opts->duration, "Simulated time [s]")->default_val(5.0);
-  step->add_option("--trace", step_opts->trace, "Write the time series to this CSV file");
+  step->add_option("--trace", step_opts->trace, "Write the time series to this CSV file")
+      ->each([step_opts](const std::string&) { step_opts->trace_given = true; });
   step->callback([step_opts] { RunStep(*step_opts); });
 }
 

@@ -26,6 +26,7 @@ void RunReport(const ReportOptions& o) {
   const auto format = kFormats.find(o.format);
   if (format == kFormats.end()) throw InputError("--format", "must be html, md or json (got '" + o.format + "')");
 
+  CheckOutputsOrThrow({{"-o", o.output}}, {o.database, o.require});
   // Bad gate files are reported before any work (exit 2).
   std::vector<report::Gate> gates;
   if (!o.require.empty()) {

@@ -29,6 +29,7 @@ namespace {
 struct SynthOptions {
   std::string spec;
   std::string db;
+  bool db_given = false;
   std::string model_path;
   std::string fault;
   double bias = 0.0;
@@ -155,7 +156,7 @@ void RunSynth(const SynthOptions& o) {
   if (!o.spec.empty() && !o.model_path.empty()) {
     throw InputError("--model", "give a campaign spec or --model, not both (the spec names its model)");
   }
-  if (!o.db.empty() && o.spec.empty()) {
+  if ((o.db_given || !o.db.empty()) && o.spec.empty()) {
     throw InputError("--db", "needs a campaign spec: the database is that campaign's results database");
   }
   std::optional<campaign::Campaign> c;
@@ -172,8 +173,14 @@ void RunSynth(const SynthOptions& o) {
   }
   control::HelicopterDesignBasis basis = control::MakeHoverDesignBasis(params);
   if (!basis.trim_converged) throw std::runtime_error("hover trim of model '" + model_name + "' did not converge");
+  // One writer per database, held while the designs are solved and stored.
+  std::shared_ptr<io::WriterLock> lock;
   std::unique_ptr<campaign::SqliteControllerStore> store;
-  if (!o.db.empty()) store = CampaignStoreOrThrow(*c, o.spec, o.db);
+  if (o.db_given) {
+    CheckOutputsOrThrow({{"--db", o.db}}, InputsOf(*c));
+    lock = LockDatabaseOrThrow(o.db);
+    store = CampaignStoreOrThrow(*c, o.spec, o.db);
+  }
   control::LibraryOptions options;
   const auto t0 = std::chrono::steady_clock::now();
   options.clock_ms = [t0] { return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(); };
@@ -246,7 +253,8 @@ void RegisterSynthCommands(CLI::App& app) {
       ->default_str("campaigns/models/xcell60.toml");
   synth->add_option("--db", o->db,
                     "With a spec: keep the designs in the campaign's results database (created if absent); "
-                    "`shc campaign run SPEC --db FILE --resume` reuses them");
+                    "`shc campaign run SPEC --db FILE --resume` reuses them")
+      ->each([o](const std::string&) { o->db_given = true; });
   synth->add_option("--fault", o->fault, "Post-fault model ACTUATOR:LAMBDA, e.g. left:0.6 (default: fault-free)");
   synth->add_option("--bias", o->bias, "Bias of the faulty actuator, normalised servo units")->default_val(0.0);
   synth->add_option("--clearance", o->clearance, "Obstacle clearance [m] from the equilibrium (Theorem 3)");
