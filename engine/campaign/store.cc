@@ -11,7 +11,6 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <ctime>
 #include <filesystem>
 #include <string_view>
 #include <utility>
@@ -24,6 +23,7 @@
 #include "engine/common/check.h"
 #include "engine/common/hash.h"
 #include "engine/io/read_only_database.h"
+#include "engine/io/utc_time.h"
 #include "engine/io/writer_lock.h"
 
 namespace shc::campaign {
@@ -258,14 +258,7 @@ Result<FlightRecord> RowToRecord(sqlite3_stmt* s, const std::string& file) {
   return r;
 }
 
-std::string NowUtc() {
-  const std::time_t now = std::time(nullptr);
-  std::tm utc{};
-  gmtime_r(&now, &utc);
-  char text[32];
-  std::strftime(text, sizeof(text), "%Y-%m-%dT%H:%M:%SZ", &utc);
-  return text;
-}
+std::string NowUtc() { return io::UtcNow(); }
 
 // Only for a database this process created (a temporary of Create or Merge): never another's.
 void RemoveDatabaseFiles(const std::string& path) {

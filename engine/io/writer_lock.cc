@@ -9,12 +9,14 @@
 #include <cerrno>
 #include <chrono>
 #include <cstring>
-#include <ctime>
+#include <filesystem>
 #include <map>
 #include <mutex>
 #include <sstream>
 #include <thread>
 #include <utility>
+
+#include "engine/io/utc_time.h"
 
 namespace shc::io {
 namespace {
@@ -24,15 +26,6 @@ std::mutex g_registry_mutex;
 std::map<std::pair<dev_t, ino_t>, std::weak_ptr<WriterLock>>& Registry() {
   static auto* registry = new std::map<std::pair<dev_t, ino_t>, std::weak_ptr<WriterLock>>();
   return *registry;
-}
-
-std::string NowUtc() {
-  const std::time_t now = std::time(nullptr);
-  std::tm utc{};
-  gmtime_r(&now, &utc);
-  char text[32];
-  std::strftime(text, sizeof(text), "%Y-%m-%dT%H:%M:%SZ", &utc);
-  return text;
 }
 
 std::string HostName() {
@@ -90,12 +83,40 @@ void RemoveIfPresent(const std::string& path, std::vector<std::string>* removed)
   if (::unlink(path.c_str()) == 0) removed->push_back(path);
 }
 
+// A new lock file at `path`, already locked when it appears there, so that its creator is always
+// its first holder (and the one that removes it): made unnamed (O_TMPFILE) or, where the file
+// system lacks that, under a temporary name, locked, then linked to `path` (link never replaces).
+// The descriptor, or -1 with errno set (EEXIST: `path` appeared meanwhile).
+int CreateLocked(const std::string& path) {
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  const std::string dir = parent.empty() ? "." : parent.string();
+  int fd = ::open(dir.c_str(), O_TMPFILE | O_RDWR | O_CLOEXEC, 0644);
+  std::string temp;
+  if (fd < 0) {
+    static std::atomic<int> counter{0};
+    temp = path + ".new-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
+    fd = ::open(temp.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    if (fd < 0) return -1;
+  }
+  const std::string source = temp.empty() ? "/proc/self/fd/" + std::to_string(fd) : temp;
+  int rc = ::flock(fd, LOCK_EX | LOCK_NB);
+  if (rc == 0) rc = ::linkat(AT_FDCWD, source.c_str(), AT_FDCWD, path.c_str(), temp.empty() ? AT_SYMLINK_FOLLOW : 0);
+  const int error = errno;
+  if (!temp.empty()) ::unlink(temp.c_str());  // ours (O_EXCL); the inode lives on under `path`
+  if (rc != 0) {
+    ::close(fd);
+    errno = error;
+    return -1;
+  }
+  return fd;
+}
+
 }  // namespace
 
 std::string WriterLockPath(const std::string& database) { return database + ".lock"; }
 
 WriterLock::WriterLock(std::string database, int fd, bool created_file)
-    : database_(std::move(database)), fd_(fd), created_file_(created_file), started_(NowUtc()) {}
+    : database_(std::move(database)), fd_(fd), created_file_(created_file), started_(UtcNow()) {}
 
 WriterLock::~WriterLock() {
   {
@@ -121,12 +142,12 @@ Result<std::shared_ptr<WriterLock>> WriterLock::Acquire(const std::string& datab
     return std::vector<Diagnostic>{Diagnostic{database, 0, 0, "lock", what}};
   };
   for (int attempt = 0; attempt < 100; ++attempt) {
-    bool created = true;
-    int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-    if (fd < 0 && errno == EEXIST) {
-      created = false;
-      fd = ::open(path.c_str(), O_RDWR | O_CLOEXEC);
-      if (fd < 0 && errno == ENOENT) continue;  // its creator removed it meanwhile
+    bool created = false;
+    int fd = ::open(path.c_str(), O_RDWR | O_CLOEXEC);
+    if (fd < 0 && errno == ENOENT) {
+      created = true;
+      fd = CreateLocked(path);
+      if (fd < 0 && errno == EEXIST) continue;  // another process placed one first
     }
     if (fd < 0) return fail("cannot open the lock file " + path + ": " + std::strerror(errno));
     struct stat st {};
@@ -141,10 +162,10 @@ Result<std::shared_ptr<WriterLock>> WriterLock::Acquire(const std::string& datab
       return held;
     }
     // A reader's probe (HeldByAnotherProcess) holds a shared lock for microseconds: retry for
-    // 0.1 s before calling the lock held. A real holder holds it for its whole run.
-    int locked = ::flock(fd, LOCK_EX | LOCK_NB);
-    for (int retry = 0; locked != 0 && errno == EWOULDBLOCK && retry < 10; ++retry) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    // 10 ms before calling the lock held. A real holder holds it for its whole run.
+    int locked = created ? 0 : ::flock(fd, LOCK_EX | LOCK_NB);
+    for (int retry = 0; locked != 0 && errno == EWOULDBLOCK && retry < 5; ++retry) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
       locked = ::flock(fd, LOCK_EX | LOCK_NB);
     }
     if (locked != 0) {

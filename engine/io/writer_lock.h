@@ -14,9 +14,11 @@
 /// - the file holds the holder's pid, host and start time, so a refused writer names it.
 /// The lock is per process: the connections of one run (results, designs, traces) share it.
 ///
-/// The lock file is created with O_EXCL when absent and removed, while still held, by the
-/// process that created it. A lock file left by a killed process is taken over and emptied when
-/// released, never removed (no process removes a file it did not create).
+/// A lock file is created already locked (built unnamed with O_TMPFILE, locked, then linked to
+/// its name, which never replaces), so its creator is always its first holder; the creator
+/// removes it, while still holding it, when it releases the lock. A lock file left by a killed
+/// process is taken over and emptied when released, never removed (no process removes a file
+/// it did not create).
 ///
 /// Creation record: BeginCreate writes `creating=<temporary>` into the lock file before the
 /// temporary database exists; EndCreate clears it once the temporary is renamed to the

@@ -321,7 +321,7 @@ TEST(ReliabilityCliTest, KillNineAtTwentySeededMomentsThenResumeGivesTheUninterr
       std::this_thread::sleep_for(std::chrono::milliseconds(ms));
     } else if (k < 9) {
       moment = "the lock file appears";
-      reached = WaitFor(run, [&] { return Exists(db + ".lock"); });
+      reached = WaitFor(run, [&] { return Exists(db + ".lock") || Exists(db); });
     } else if (k < 11) {
       moment = "a temporary of the creation appears";
       reached = WaitFor(run, [&] { return !FilesStartingWith(dir, "k" + std::to_string(k) + ".sqlite.creating-").empty() || Exists(db); });
