@@ -147,12 +147,9 @@ int RunRun(const RunCliOptions& o, int mpi_ranks = 0) {
     throw InputError("--mpi", "this shc was built without MPI (SHC_WITH_MPI=OFF); install libopenmpi-dev and "
                               "rebuild, or run without --mpi (--shard i/N splits a campaign by hand)");
   }
-  // The database is an output: not "", not a device or directory, not the spec (nor, below, the
-  // model or weights). Then one writer per database, before anything is read or written: a
-  // second run on it is refused here, at once, naming the holder.
+  // Everything that can be wrong with the input is checked before a database (or its lock file)
+  // exists. The database is an output: not "", not a device or directory, not an input.
   CheckOutputsOrThrow({{"--db", o.db}}, {o.spec});
-  const std::shared_ptr<io::WriterLock> lock = LockDatabaseOrThrow(o.db);
-  // Everything that can be wrong with the input is checked before a database exists.
   const campaign::Campaign c = LoadOrThrow(o.spec);
   CheckOutputsOrThrow({{"--db", o.db}}, InputsOf(c));
   const campaign::Slice slice = ParseSlice(o);
@@ -163,6 +160,9 @@ int RunRun(const RunCliOptions& o, int mpi_ranks = 0) {
   if (o.threads < 0 || o.threads > 1024) bad.push_back({"", 0, 0, "--threads", "must be in [0, 1024]"});
   if (o.batch_rows < 1) bad.push_back({"", 0, 0, "--batch-rows", "must be >= 1"});
   if (!bad.empty()) throw InputError(bad);
+  // One writer per database, before anything is written and held to the end: a second run on
+  // it is refused here, at once, naming the holder.
+  const std::shared_ptr<io::WriterLock> lock = LockDatabaseOrThrow(o.db);
   std::error_code ec;
   const bool exists = std::filesystem::exists(o.db, ec);
   if (exists && !o.resume) {

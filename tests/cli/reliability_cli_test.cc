@@ -416,6 +416,10 @@ TEST(ReliabilityCliTest, AnOutputThatIsAnInputEmptyOrNotARegularFileIsRefused) {
   EXPECT_TRUE(fs::is_fifo(dir + "/fifo"));
   EXPECT_FALSE(Exists(dir + "/t.csv"));
   EXPECT_FALSE(Exists(dir + "/spec.toml.lock"));
+  // A run refused for a bad option leaves no file at all (no database, no lock file).
+  const test::CommandResult bad = test::Run(RunCommand(spec, dir + "/new.sqlite", "--threads -5"));
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_TRUE(FilesStartingWith(dir, "new.sqlite").empty());
 }
 
 // ---- read-only inputs --------------------------------------------------------------------------
