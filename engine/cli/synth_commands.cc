@@ -192,6 +192,9 @@ void RunSynth(const SynthOptions& o) {
     const Result<std::int64_t> rows = store->Rows();
     (*j)["stored_designs"] = rows.ok() ? rows.value() : -1;
     if (!store->error().empty()) throw std::runtime_error(store->error());
+    for (const std::string& corrupt : store->corrupt_designs()) {
+      std::fprintf(stderr, "warning: %s: solved again (the row is left as it is)\n", corrupt.c_str());
+    }
   };
   if (!o.library) {
     const auto entry = library.Get(request);

@@ -10,7 +10,7 @@ add_dependencies(cli_campaign_test shc)
 shc_add_test(cli_fdd_test SOURCES fdd_cli_test.cc DEPS nlohmann_json::nlohmann_json shc_test_support LABELS cli TIMEOUT 300)
 target_compile_definitions(cli_fdd_test PRIVATE SHC_CLI="$<TARGET_FILE:shc>")
 add_dependencies(cli_fdd_test shc)
-shc_add_test(cli_reliability_test SOURCES reliability_cli_test.cc DEPS SQLite::SQLite3 shc_test_support LABELS cli TIMEOUT 300)
+shc_add_test(cli_reliability_test SOURCES reliability_cli_test.cc DEPS shc::campaign SQLite::SQLite3 shc_test_support LABELS cli TIMEOUT 300)
 target_compile_definitions(cli_reliability_test PRIVATE SHC_CLI="$<TARGET_FILE:shc>")
 add_dependencies(cli_reliability_test shc)
 if(SHC_WITH_MPI)  # the writer lock of an MPI run's rank 0

@@ -28,6 +28,7 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
+#include "engine/campaign/store.h"
 #include "tests/support/cli_db.h"
 #include "tests/support/run_command.h"
 
@@ -58,6 +59,13 @@ std::string TinySpec(const std::string& dir, int flights, double duration_s = 2.
 }
 
 std::string Hash(const std::string& db) { return test::CliContentHash(kShc, db); }
+// The same hash in this process (campaign::ContentHash, what `shc campaign hash` prints): the
+// pair and kill loops check hundreds of databases without a process each.
+std::string HashHere(const std::string& db) {
+  Result<std::string> hash = campaign::ContentHash(db);
+  EXPECT_TRUE(hash.ok()) << db << ": " << (hash.ok() ? "" : FormatDiagnostics(hash.errors()));
+  return hash.ok() ? hash.value() + "\n" : "";
+}
 std::int64_t Rows(const std::string& db) { return test::QueryInt(db, "SELECT COUNT(*) FROM flight"); }
 
 // Files in `dir` whose name starts with `prefix`.
@@ -155,7 +163,7 @@ TEST(ReliabilityCliTest, OfTwoSimultaneousFreshRunsExactlyOneFliesAndTheDatabase
       ++found_it_done;
     }
     ASSERT_EQ(Rows(db), 6) << "pair " << pair;
-    ASSERT_EQ(Hash(db), reference) << "pair " << pair;
+    ASSERT_EQ(HashHere(db), reference) << "pair " << pair;
     ASSERT_FALSE(Exists(db + ".lock")) << "pair " << pair;  // removed by its creator, the winner
     ASSERT_TRUE(FilesStartingWith(dir, "pair" + std::to_string(pair) + ".sqlite.").empty()) << "pair " << pair;
   }
@@ -345,7 +353,7 @@ TEST(ReliabilityCliTest, KillNineAtTwentySeededMomentsThenResumeGivesTheUninterr
           << "kill " << k << " when " << moment << " left " << f;
     }
     EXPECT_EQ(Rows(db), 2 * kFlights) << "kill " << k << " when " << moment;
-    EXPECT_EQ(Hash(db), reference) << "kill " << k << " when " << moment;
+    EXPECT_EQ(HashHere(db), reference) << "kill " << k << " when " << moment;
   }
   std::printf("20 kills: %d before the database existed, %d mid-run, %d after the last row\n", landed_before_database,
               landed_mid_run, 20 - landed_before_database - landed_mid_run);
