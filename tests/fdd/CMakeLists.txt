@@ -10,3 +10,6 @@ shc_add_test(fdd_lnn_training_test SOURCES lnn_training_test.cc DEPS shc_fdd_tes
 shc_add_test(fdd_statistical_test SOURCES statistical_test.cc DEPS shc_fdd_test_support
              LABELS statistical TIMEOUT 600)
 shc_add_test(fdd_scenario_test SOURCES scenario_test.cc DEPS shc_fdd_test_support LABELS scenario)
+shc_add_test(fdd_joint_ekf_test SOURCES joint_ekf_test.cc DEPS shc_fdd_test_support LABELS unit)
+shc_add_test(fdd_joint_statistical_test SOURCES joint_statistical_test.cc DEPS shc_fdd_test_support
+             LABELS statistical TIMEOUT 300)

@@ -1,0 +1,73 @@
+#pragma once
+/// @file
+/// The closed-loop hover flight of fdd_flight.h with the joint state–health diagnoser in place of
+/// the chapter's FDD (tests, calibration and benchmarks of docs/fdd.md §10).
+///
+/// Per step k (t_k = k Ts):  v = clip(u* + K (x̂ − x*), ±1), x̂ = the joint filter's model-state
+/// estimate x̂k−1|k−1; plant.Step(v); y = sensors(x_k); diagnoser.Step(t_k, v, y).
+/// Same plant, fault, sensors (RandomStream(seed, index, "sensors")) and gain as FlyFddFlight.
+///
+/// Figures per flight: the detection/isolation times, λ̂ at the end, the NEES of the 18-state
+/// estimate, of its 14-state model block and the NIS (from nees_start_s), the calibration statistic of
+/// the band rule, and the settling time of λ̂: the first time after which every
+/// |λ̂_i − λ_i(t)| ≤ settle_tolerance until the end of the flight (λ_i(t) the true AHC).
+/// Deterministic; no I/O, clock or threads; the optional trace allocates, the flight does not.
+
+#include <cstdint>
+#include <vector>
+
+#include "engine/fdd/fdd_flight.h"
+#include "engine/fdd/joint_diagnoser.h"
+
+namespace shc::fdd {
+
+struct JointFlightSpec {
+  std::uint64_t seed = 1;
+  std::uint64_t index = 0;
+  double duration_s = 60.0;
+  model::ActuatorFault fault;  ///< inactive: fault-free flight
+  JointDiagnoserOptions fdd;
+  double nees_start_s = 2.0;
+  double settle_tolerance = 0.05;
+  double lost_attitude_rad = 1.0;
+  double lost_position_m = 50.0;
+};
+
+struct JointTraceRow {
+  double t = 0.0;
+  Effectiveness lambda_hat = Effectiveness::Ones();
+  Effectiveness lambda_true = Effectiveness::Ones();
+  Effectiveness lambda_sigma = Effectiveness::Zero();
+  Effectiveness deviation = Effectiveness::Zero();
+  double nees = 0.0;
+};
+
+struct JointFlightResult {
+  FddFlightOutcome outcome = FddFlightOutcome::kCompleted;
+  double t_end = 0.0;
+  double t_fault = 0.0;       ///< NaN for a fault-free flight
+  bool detected = false;
+  double t_alarm = 0.0, t_detect = 0.0, t_first_exceedance = 0.0;  ///< NaN when absent
+  int isolated_actuator = -1;
+  double t_isolate = 0.0;     ///< = t_detect; NaN if none
+  Effectiveness lambda_hat = Effectiveness::Ones();  ///< at the end of the flight
+  double max_persistent_deviation = 0.0;             ///< band-rule calibration statistic
+  /// First time from which every |λ̂_i − λ_i| ≤ settle_tolerance to the end; NaN if never.
+  double t_settled = 0.0;
+  double nees_sum = 0.0, nees_model_sum = 0.0;  ///< Σ NEES (18 states; 14-state block)
+  double nis_sum = 0.0;                         ///< Σ NIS νᵀ S⁻¹ ν (12 measurements)
+  long nees_count = 0;                          ///< samples of the three sums
+  double NisMean() const { return nees_count > 0 ? nis_sum / static_cast<double>(nees_count) : 0.0; }
+  double NeesMean() const { return nees_count > 0 ? nees_sum / static_cast<double>(nees_count) : 0.0; }
+  double NeesModelMean() const {
+    return nees_count > 0 ? nees_model_sum / static_cast<double>(nees_count) : 0.0;
+  }
+};
+
+JointFlightResult FlyJointFlight(const FddFlightSetup& setup, const JointFlightSpec& spec,
+                                 std::vector<JointTraceRow>* trace = nullptr);
+
+/// NEES of the 18-state joint estimate against (x, λ); NaN if P is not positive definite.
+double JointNees(const JointState& truth, const JointState& estimate, const JointMatrix& P);
+
+}  // namespace shc::fdd
