@@ -1,5 +1,7 @@
-// FDD benchmarks: one EKF step (predict with autodiff Jacobians + Joseph update), one isolation
-// bank step (four modules), and the whole FDD per simulated second (50 diagnoser steps). Figures
+// FDD benchmarks: one EKF step (predict with autodiff Jacobians + Joseph update), one step of the
+// joint state-health EKF (18 states, docs/fdd.md §10) and of its diagnoser (filter + band rule),
+// one isolation bank step (four modules), and the whole FDD per simulated second (50 diagnoser
+// steps). Figures
 // go to docs/PERFORMANCE.md. The LQR here is a fixed gain of zero: the FDD cost does not depend
 // on it, and the plant/sensor cost is excluded from the diagnoser figures.
 
@@ -9,6 +11,7 @@
 #include "engine/fdd/diagnoser.h"
 #include "engine/fdd/ekf.h"
 #include "engine/fdd/isolation.h"
+#include "engine/fdd/joint_diagnoser.h"
 #include "engine/model/plant.h"
 #include "engine/model/sensors.h"
 #include "engine/model/trim.h"
@@ -38,6 +41,26 @@ void BM_EkfStep(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_EkfStep);
+
+void BM_JointEkfStep(benchmark::State& state) {
+  const Fixture& f = Get();
+  fdd::JointEkf filter(f.model, fdd::DefaultJointEkfOptions(f.params));
+  const fdd::MeasurementVector y = f.model.trim_state().head<fdd::kMeasurements>();
+  for (auto _ : state) benchmark::DoNotOptimize(filter.Step(f.model.trim_input(), y));
+}
+BENCHMARK(BM_JointEkfStep);
+
+void BM_JointDiagnoserStep(benchmark::State& state) {
+  const Fixture& f = Get();
+  fdd::JointDiagnoser diagnoser(f.model, fdd::DefaultJointDiagnoserOptions(f.params));
+  const fdd::MeasurementVector y = f.model.trim_state().head<fdd::kMeasurements>();
+  double t = 0.0;
+  for (auto _ : state) {
+    t += 0.02;
+    benchmark::DoNotOptimize(diagnoser.Step(t, f.model.trim_input(), y));
+  }
+}
+BENCHMARK(BM_JointDiagnoserStep);
 
 void BM_IsolationBankStep(benchmark::State& state) {
   const Fixture& f = Get();
