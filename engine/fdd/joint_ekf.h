@@ -13,8 +13,10 @@
 ///                              [ 0   I₄              ]      from SimplifiedModel's Ceres Jets;
 ///   the λ columns follow from the chain rule ∂f(x, Λv)/∂λ_i = G(:, i) v_i exactly.
 /// Predict/update: the EKF of ekf.h (Cholesky solve for K, Joseph form, symmetrised) on z.
-/// Bound: after each update λ̂ is projected onto [0, 1] by clamping (estimate projection; P is
-///   left unchanged, so the bound never shrinks the reported uncertainty).
+/// Bound: the recursion keeps λ unconstrained; the reported λ̂ = effectiveness() is its
+///   projection onto [0, 1] by clamping (estimate projection applied to the output only). The
+///   fault-free truth λ = 1 lies on the bound: clamping inside the recursion would make the error
+///   one-sided and bias λ̂ below 1. state() and covariance() are the unconstrained posterior.
 ///
 /// Why an EKF and not the UKF of [2]: the model is smooth at hover and its exact Jacobian
 /// comes for free from the existing autodiff (one Jet evaluation with 16 directions), whereas
@@ -25,7 +27,8 @@
 /// and a change of λ_i is indistinguishable from a bias on servo i (λ v* + (1 − λ) ū gives one
 /// number for two unknowns). This filter then reports the effective gain λ' = c/v* at the trim.
 ///
-/// Numerical trouble latches `diverged()` (estimate held), never throws after construction.
+/// A non-finite measurement, S not positive definite or a non-finite result latches
+/// `diverged()` (the estimate is held); never throws after construction.
 /// No heap allocation; not thread-safe (one filter per flight).
 
 #include "engine/fdd/simplified_model.h"

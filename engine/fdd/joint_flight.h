@@ -7,9 +7,10 @@
 /// estimate x̂k−1|k−1; plant.Step(v); y = sensors(x_k); diagnoser.Step(t_k, v, y).
 /// Same plant, fault, sensors (RandomStream(seed, index, "sensors")) and gain as FlyFddFlight.
 ///
-/// Figures per flight: the detection/isolation times, λ̂ at the end, the NEES of the 18-state
-/// estimate, of its 14-state model block and the NIS (from nees_start_s), the calibration statistic of
-/// the band rule, and the settling time of λ̂: the first time after which every
+/// Figures per flight: the detection/isolation times, λ̂ (projected) at the end, the NEES of the
+/// unconstrained 18-state estimate and of its 14-state model block and the NIS (from
+/// nees_start_s), the calibration statistic of the band rule, and the settling time of λ̂: the
+/// first time after which every
 /// |λ̂_i − λ_i(t)| ≤ settle_tolerance until the end of the flight (λ_i(t) the true AHC).
 /// Deterministic; no I/O, clock or threads; the optional trace allocates, the flight does not.
 

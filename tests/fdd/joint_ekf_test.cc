@@ -1,5 +1,5 @@
 // Joint state–health EKF oracles (docs/fdd.md §10): the augmented Jacobian against central
-// differences, no heap per diagnoser step, the projection onto [0, 1], and seed §7.1's fault
+// differences, no heap per diagnoser step, the reported λ̂ is the projection onto [0, 1], and seed §7.1's fault
 // (left servo λ = 0.6 abrupt at t = 20 s, campaigns/paper-7-1.toml) identified within ±0.05 in
 // 3 s of onset, detected after onset and isolated to the left servo.
 
@@ -33,6 +33,15 @@ constexpr double kFaultEffectiveness = 0.6;
 constexpr double kSettleTolerance = 0.05;
 constexpr double kSettleDeadline = 3.0;
 
+model::ActuatorFault LeftServoFault(double onset_s) {
+  model::ActuatorFault fault;
+  fault.actuator = 0;
+  fault.kind = model::FaultKind::kAbrupt;
+  fault.effectiveness = kFaultEffectiveness;
+  fault.onset_s = onset_s;
+  return fault;
+}
+
 JointState OffTrimJointState(const SimplifiedModel& model) {
   State delta;
   delta << 0.5, -0.3, 0.2, 1.0, -0.6, 0.4, 0.08, -0.05, 0.3, 0.2, -0.15, 0.1, 0.01, -0.008;
@@ -61,31 +70,28 @@ TEST(JointEkfTest, AugmentedJacobianEqualsCentralDifferences) {
   }
 }
 
-TEST(JointEkfTest, EffectivenessStaysInUnitInterval) {
+TEST(JointEkfTest, ReportedEffectivenessIsTheProjectionOntoUnitInterval) {
   const FddFlightSetup& setup = test::DefaultSetup();
   JointEkf filter(setup.model, DefaultJointEkfOptions(setup.params));
-  // Measurements far from the model's prediction drive the unconstrained λ̂ out of [0, 1].
+  // Measurements far from the model's prediction drive the filter's λ out of [0, 1].
   MeasurementVector y = setup.model.trim_state().head<kMeasurements>();
   y(4) += 3.0;
   y(10) += 2.0;
+  bool outside = false;
   for (int k = 0; k < 20; ++k) {
     ASSERT_TRUE(filter.Step(setup.model.trim_input(), y).ok) << k;
-    const Effectiveness lambda = filter.effectiveness();
-    EXPECT_TRUE((lambda.array() >= 0.0).all() && (lambda.array() <= 1.0).all()) << lambda.transpose();
+    const Effectiveness internal = filter.state().segment<kFailable>(kJointEffectiveness.start);
+    const Effectiveness expected = internal.cwiseMax(0.0).cwiseMin(1.0);
+    EXPECT_TRUE(CompareMatrices(filter.effectiveness(), expected, 0.0)) << k;
+    outside = outside || (internal.array() < 0.0).any() || (internal.array() > 1.0).any();
   }
-  // And the bound is active (the test would pass trivially if λ̂ never moved).
-  EXPECT_LT(filter.effectiveness().minCoeff(), 0.9);
+  EXPECT_TRUE(outside);  // the projection was exercised, not vacuous
 }
 
 TEST(JointEkfTest, DiagnoserStepsDoNotAllocate) {
   const FddFlightSetup& setup = test::DefaultSetup();
   model::Plant plant(setup.params, setup.trim.state, setup.trim.servos);
-  model::ActuatorFault fault;
-  fault.actuator = 0;
-  fault.kind = model::FaultKind::kAbrupt;
-  fault.effectiveness = kFaultEffectiveness;
-  fault.onset_s = 1.0;
-  plant.SetFault(fault);
+  plant.SetFault(LeftServoFault(1.0));
   model::SensorModel sensors(setup.params.sensors, RandomStream(1, 0, StreamId("sensors")));
   JointDiagnoser fdd(setup.model, DefaultJointDiagnoserOptions(setup.params));
   fdd.Reset(setup.model.trim_state());
@@ -107,10 +113,7 @@ TEST(JointEkfTest, IdentifiesSection71FaultWithinThreeSeconds) {
   JointFlightSpec spec;
   spec.seed = 71;
   spec.duration_s = kOnset + 10.0;
-  spec.fault.actuator = 0;
-  spec.fault.kind = model::FaultKind::kAbrupt;
-  spec.fault.effectiveness = kFaultEffectiveness;
-  spec.fault.onset_s = kOnset;
+  spec.fault = LeftServoFault(kOnset);
   spec.fdd = DefaultJointDiagnoserOptions(setup.params);
   spec.settle_tolerance = kSettleTolerance;
   const JointFlightResult r = FlyJointFlight(setup, spec);
