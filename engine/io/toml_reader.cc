@@ -80,6 +80,10 @@ bool StrictTomlReader::CheckRange(const toml::node* node, const char* name, doub
 }
 
 void StrictTomlReader::Field(const char* name, double* value, model::Range range) {
+  if (!range.required && table_.get(name) == nullptr) {  // optional field (parameters.h): keeps 0
+    seen_.insert(name);
+    return;
+  }
   const toml::node* node = Lookup(name);
   if (node == nullptr) return;
   double v = 0.0;

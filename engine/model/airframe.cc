@@ -147,8 +147,12 @@ AirframeState AirframeDerivative(const HeliParameters& params, const AirframeSta
              b_lat / tau_e * controls.lateral_rad;
 
     const double x_mr = -thrust * a1, y_mr = thrust * b1, z_mr = -thrust;
-    const double l_mr = (mr.hub_stiffness_n_m_rad + thrust * mr.hub_height_m) * b1;
-    const double m_mr = (mr.hub_stiffness_n_m_rad + thrust * mr.hub_height_m) * a1;
+    // The c.g. offset (xc, yc) from the shaft puts the hub at r = (−xc, −yc, −hmr): the moment
+    // of the rotor force adds (−xc, −yc, 0) × (Xmr, Ymr, Zmr) (BodyParameters).
+    const double xc = body.cg_offset_x_m, yc = body.cg_offset_y_m;
+    const double l_mr = (mr.hub_stiffness_n_m_rad + thrust * mr.hub_height_m) * b1 - yc * z_mr;
+    const double m_mr = (mr.hub_stiffness_n_m_rad + thrust * mr.hub_height_m) * a1 + xc * z_mr;
+    const double n_mr = yc * x_mr - xc * y_mr;
 
     // ---- fuselage (§2.7, R2) ----
     const double w_rel = res.r2_fuselage_downwash ? (wa - v_induced) : (wa + v_induced);
@@ -236,7 +240,7 @@ AirframeState AirframeDerivative(const HeliParameters& params, const AirframeSta
     omega_rotor_accel = (engine_torque - q_main - tr.gear_ratio * q_tail) / engine.rotating_inertia_kg_m2;
 
     force << x_mr + x_fus, y_mr + y_fus + y_tr + y_vf, z_mr + z_fus + z_ht;
-    moment << l_mr + l_vf + l_tr, m_mr + m_ht, -engine_torque + n_vf + n_tr;
+    moment << l_mr + l_vf + l_tr, m_mr + m_ht, -engine_torque + n_vf + n_tr + n_mr;
 
     out.thrust_n = thrust;
     out.inflow_ratio = inflow.inflow_ratio;

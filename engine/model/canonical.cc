@@ -10,7 +10,9 @@ namespace {
 class TextWriter {
  public:
   explicit TextWriter(std::string* out, std::string prefix = "") : out_(out), prefix_(std::move(prefix)) {}
-  void Field(const char* name, double* v, Range) { Line(name, Format(*v)); }
+  void Field(const char* name, double* v, Range range) {
+    if (range.required || *v != 0.0) Line(name, Format(*v));
+  }
   void Integer(const char* name, int* v, int, int) { Line(name, std::to_string(*v)); }
   void Flag(const char* name, bool* v) { Line(name, *v ? "true" : "false"); }
   void Table(const char* name, TailTable* t, Range) {

@@ -17,10 +17,15 @@ struct Range {
   double min;
   double max;
   bool min_open;  ///< true: value must be > min (else >= min)
+  /// false for a field added after model hashes were published: it defaults to 0, may be absent
+  /// from a model file, and is left out of the canonical text (model hash) while it is 0, so
+  /// existing models keep their hash and their trained LNN weights.
+  bool required = true;
   static constexpr Range Positive() { return {0.0, 1e300, true}; }
   static constexpr Range NonNegative() { return {0.0, 1e300, false}; }
   static constexpr Range Closed(double lo, double hi) { return {lo, hi, false}; }
   static constexpr Range Any() { return {-1e300, 1e300, false}; }
+  static constexpr Range Optional(double lo, double hi) { return {lo, hi, false, false}; }
 };
 
 /// Airspeed grid [m/s] of the digitized tail-rotor derivative curves (heli-model.md §5.1).
@@ -32,11 +37,18 @@ struct BodyParameters {
   double inertia_xx_kg_m2 = 0.18;
   double inertia_yy_kg_m2 = 0.34;
   double inertia_zz_kg_m2 = 0.28;
+  /// Position of the c.g. relative to the main-rotor shaft, body axes [m]: x > 0 c.g. ahead of
+  /// the shaft, y > 0 c.g. to the right. The rotor force then has a moment arm about the c.g.
+  /// (airframe.h); the other surfaces keep their arms (docs/world.md). Optional, default 0.
+  double cg_offset_x_m = 0.0;
+  double cg_offset_y_m = 0.0;
   template <class V> void Visit(V* v) {
     v->Field("mass_kg", &mass_kg, Range::Positive());
     v->Field("inertia_xx_kg_m2", &inertia_xx_kg_m2, Range::Positive());
     v->Field("inertia_yy_kg_m2", &inertia_yy_kg_m2, Range::Positive());
     v->Field("inertia_zz_kg_m2", &inertia_zz_kg_m2, Range::Positive());
+    v->Field("cg_offset_x_m", &cg_offset_x_m, Range::Optional(-0.1, 0.1));
+    v->Field("cg_offset_y_m", &cg_offset_y_m, Range::Optional(-0.1, 0.1));
   }
 };
 

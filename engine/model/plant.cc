@@ -25,6 +25,12 @@ void Plant::SetFault(const ActuatorFault& fault) {
   health_ = ActuatorHealth{};
 }
 
+void Plant::SetWind(const Vector3d& wind_ned_m_s) {
+  params_.environment.wind_north_m_s = wind_ned_m_s(0);
+  params_.environment.wind_east_m_s = wind_ned_m_s(1);
+  params_.environment.wind_down_m_s = wind_ned_m_s(2);
+}
+
 void Plant::Step(const ServoVector& command) {
   const double ts = params_.integration.control_period_s;
   const int substeps = params_.integration.plant_substeps;

@@ -26,6 +26,11 @@ class Plant {
   /// Injects (or, with an inactive fault, clears) the actuator fault.
   void SetFault(const ActuatorFault& fault);
 
+  /// Sets the wind W_N (steady + gust, NED) [m/s] the airframe sees from the next Step on, held
+  /// over the period (zero-order hold at the control period; airframe.h: v_air = v_B − R_NBᵀ W_N).
+  /// A plant never given a wind keeps the model's constant wind (environment.wind_*).
+  void SetWind(const Vector3d& wind_ned_m_s);
+
   /// Advances one control period under the normalised command `command`.
   void Step(const ServoVector& command);
 

@@ -8,6 +8,14 @@
 ///   u' = v' = w' = p' = q' = r' = a1' = b1' = Ω' = 0
 /// with body velocity v_B = R_NBᵀ [U 0 0]ᵀ. The λ0 iteration runs to full convergence inside each
 /// residual evaluation. Converged means max |residual| ≤ kTrimResidualTolerance.
+///
+/// Wind: U is the speed over the ground; the airframe sees the air-relative velocity
+/// v_B − R_NBᵀ W_N with the model's steady wind W_N (environment.wind_*), so a hover in wind is
+/// Trim(params with the wind, 0): the attitude and the rotor lean into the wind with the heading
+/// held at north (the tail rotor and fin balance the side wind). With a c.g. offset the same
+/// equations include the rotor force's moment about the c.g. When no trim exists (too much wind
+/// for the controls, a plant dispersed out of trim), `converged` is false and the result holds
+/// the best point found: the caller makes that an outcome (shc::Fly: `error`, "no trim ...").
 
 #include "engine/model/airframe.h"
 #include "engine/model/mixing.h"
