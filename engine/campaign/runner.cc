@@ -76,7 +76,8 @@ const char* const kTraceSignals[] = {
     "roll_rad",   "pitch_rad",  "yaw_rad",    "v_left",     "v_right",    "v_back",
     "v_tail",     "v_rotor",    "u_left",     "u_right",    "u_back",     "u_tail",
     "u_rotor",    "wssr",       "res_left",   "res_right",  "res_back",   "res_tail",
-    "isolated",   "lambda_hat"};
+    "isolated",   "lambda_hat", "wind_n_m_s", "wind_e_m_s", "wind_d_m_s", "turb_u_m_s", "turb_v_m_s",
+    "turb_w_m_s"};
 constexpr int kTraceSignalCount = sizeof(kTraceSignals) / sizeof(kTraceSignals[0]);
 
 void TraceValues(const TraceRow& row, double* v) {
@@ -90,6 +91,8 @@ void TraceValues(const TraceRow& row, double* v) {
   for (int i = 0; i < 4; ++i) v[k++] = row.isolation_residual[static_cast<std::size_t>(i)];
   v[k++] = row.isolated;
   v[k++] = row.lambda_hat;
+  for (int i = 0; i < 3; ++i) v[k++] = row.wind_ned(i);
+  for (int i = 0; i < 3; ++i) v[k++] = row.turbulence(i);
   SHC_CHECK(k == kTraceSignalCount) << "trace signal table out of date";
 }
 

@@ -22,6 +22,9 @@
 #include "engine/io/model_file.h"
 #include "engine/io/toml_reader.h"
 #include "engine/model/canonical.h"
+#include "engine/model/parameter_path.h"
+#include "engine/model/turbulence.h"
+#include "engine/shc/world.h"
 
 namespace shc::campaign {
 namespace {
@@ -499,6 +502,222 @@ void ApplyFdd(const FddSpec& f, fdd::DiagnoserOptions* options) {
   options->isolation.hold = f.isolation_hold;
 }
 
+// ---- the world: [environment], [plant], [sensors] (new sections, read by functions of their own) ----
+
+constexpr double kMaxWindSpeed = 30.0;       // m/s: the model's wind range (parameters.h)
+constexpr double kMaxVerticalWind = 10.0;
+constexpr double kMaxW20 = 30.0;             // m/s: beyond "severe" (23.2)
+const char* const kBiasKeys[] = {"position_bias_m", "velocity_bias_m_s", "attitude_bias_rad", "rate_bias_rad_s"};
+// Largest bias per group: a position fix 10 m off, 2 m/s, 0.2 rad (11°), 0.2 rad/s.
+constexpr double kMaxBias[] = {10.0, 2.0, 0.2, 0.2};
+const char* const kNoiseKeys[] = {"position_noise_scale", "velocity_noise_scale", "attitude_noise_scale",
+                                  "rate_noise_scale"};
+
+ParameterRule Numbers(double lo, double hi) { return ParameterRule{false, {}, Bounds{lo, hi}, false}; }
+
+void ReadEnvironmentSection(Reader* r, EnvironmentSpec* e) {
+  ReadDispersion(r, "wind_speed_m_s", &e->wind_speed_m_s, Numbers(0.0, kMaxWindSpeed));
+  ReadDispersion(r, "wind_from_deg", &e->wind_from_deg, Numbers(-360.0, 360.0));
+  ReadDispersion(r, "wind_up_m_s", &e->wind_up_m_s, Numbers(-kMaxVerticalWind, kMaxVerticalWind));
+  std::string turbulence = "none";
+  r->String("turbulence", &turbulence, false, {"none", "dryden"});
+  e->dryden = turbulence == "dryden";
+  ReadDispersion(r, "w20_m_s", &e->w20_m_s, Numbers(0.0, kMaxW20));
+  ReadDispersion(r, "altitude_m", &e->altitude_m, Numbers(model::kMinLowAltitudeM, model::kMaxLowAltitudeM));
+  if (!e->dryden) {
+    for (const char* key : {"w20_m_s", "altitude_m"}) {
+      if (const toml::node* node = r->Get(key, false)) r->Error(node, key, "only with turbulence = \"dryden\"");
+    }
+  }
+  r->Finish();
+}
+
+// [lo, hi] of a numeric dispersion; nullopt for a normal (unbounded).
+std::optional<std::pair<double, double>> Support(const Dispersion& d) {
+  return std::visit(
+      [](const auto& x) -> std::optional<std::pair<double, double>> {
+        using T = std::decay_t<decltype(x)>;
+        if constexpr (std::is_same_v<T, Constant>) {
+          return std::pair{x.value, x.value};
+        } else if constexpr (std::is_same_v<T, Uniform> || std::is_same_v<T, TruncatedNormal>) {
+          return std::pair{x.min, x.max};
+        } else if constexpr (std::is_same_v<T, Normal>) {
+          return std::nullopt;
+        } else {
+          double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+          for (const ChoiceValue& v : x.values) {
+            lo = std::min(lo, std::get<double>(v));
+            hi = std::max(hi, std::get<double>(v));
+          }
+          return std::pair{lo, hi};
+        }
+      },
+      d);
+}
+
+// The rule of one [plant] entry: the support (times the model's value for [plant.scale]) inside
+// the parameter's range; a [plant.scale] factor > 0. Empty when it holds.
+std::string PlantRule(const PlantDispersion& p, const model::Range& range) {
+  const std::optional<std::pair<double, double>> support = Support(p.dispersion);
+  const bool unbounded = range.min <= -1e300 && range.max >= 1e300;
+  if (!support) {
+    if (p.scale || !unbounded) return "a normal is unbounded; use dist = \"truncated_normal\" with min and max";
+    return "";
+  }
+  const auto [lo, hi] = *support;
+  const std::string text = "[" + FormatNumber(lo) + ", " + FormatNumber(hi) + "]";
+  if (p.scale) {
+    if (!(lo > 0.0) || !std::isfinite(hi)) return "scale factor support " + text + " must be > 0";
+    if (!model::InRange(range, lo * p.nominal) || !model::InRange(range, hi * p.nominal)) {
+      return "support " + text + " x model value " + FormatNumber(p.nominal) + " = [" + FormatNumber(lo * p.nominal) +
+             ", " + FormatNumber(hi * p.nominal) + "] leaves the parameter's range: must be " +
+             model::DescribeRange(range);
+    }
+    return "";
+  }
+  if (!model::InRange(range, lo) || !model::InRange(range, hi)) {
+    return "support " + text + " leaves the parameter's range: must be " + model::DescribeRange(range);
+  }
+  return "";
+}
+
+// [plant] (absolute values) or [plant.scale] (factors): tables of model sections, keys the model
+// file's own names (body.mass_kg = ...).
+void ReadPlantTable(const toml::table& table, const std::string& file, bool scale, std::vector<Diagnostic>* errors,
+                    std::vector<PlantDispersion>* out) {
+  Reader top(table, file, scale ? "plant.scale." : "plant.", errors);
+  model::HeliParameters defaults;
+  for (const auto& [section_key, section_node] : table) {
+    const std::string section(section_key.str());
+    top.Get(section.c_str(), false);
+    if (!scale && section == "scale") continue;
+    const toml::table* t = section_node.as_table();
+    if (t == nullptr) {
+      top.Error(&section_node, section, "must be a table of model parameters (e.g. body.mass_kg = ...)");
+      continue;
+    }
+    Reader r(*t, file, top.prefix() + section + ".", errors);
+    for (const auto& [key, node] : *t) {
+      const std::string name = section + "." + std::string(key.str());
+      const std::string local(key.str());
+      r.Get(local.c_str(), false);
+      const std::optional<model::ParameterRef> ref = model::FindParameter(&defaults, name);
+      if (!ref) {
+        r.Error(&node, local, "unknown model parameter (must be a numeric key of the model file, e.g. body.mass_kg)");
+        continue;
+      }
+      if (section == "environment" || section == "sensors" || section == "integration") {
+        r.Error(&node, local, "not a plant dispersion: wind in [environment], sensor errors in [sensors]; the "
+                              "integration settings are not dispersed");
+        continue;
+      }
+      PlantDispersion p;
+      p.name = name;
+      p.scale = scale;
+      p.nominal = *ref->value;
+      p.line = static_cast<int>(node.source().begin.line);
+      p.column = static_cast<int>(node.source().begin.column);
+      const std::size_t before = errors->size();
+      ReadDispersion(&r, local.c_str(), &p.dispersion, ParameterRule{false, {}, Bounds{}, false});
+      if (errors->size() != before) continue;
+      for (const PlantDispersion& other : *out) {
+        if (other.name == name) r.Error(&node, local, "appears in both [plant] and [plant.scale]");
+      }
+      if (const std::string rule = PlantRule(p, ref->range); !rule.empty()) {
+        r.Error(&node, local, rule);
+        continue;
+      }
+      out->push_back(std::move(p));
+    }
+  }
+}
+
+void ReadPlantSection(const toml::table& table, const std::string& file, std::vector<Diagnostic>* errors,
+                      std::vector<PlantDispersion>* out) {
+  ReadPlantTable(table, file, false, errors, out);
+  if (const toml::node* node = table.get("scale")) {
+    if (const toml::table* t = node->as_table()) {
+      ReadPlantTable(*t, file, true, errors, out);
+    } else {
+      errors->push_back(Diagnostic{file, static_cast<int>(node->source().begin.line),
+                                   static_cast<int>(node->source().begin.column), "plant.scale",
+                                   "must be a table of model parameters (factors on the model's values)"});
+    }
+  }
+  // Design coordinates in the model's Visit order, not the file's.
+  model::HeliParameters defaults;
+  std::vector<std::string> order;
+  for (const model::ParameterRef& ref : model::ScalarParameters(&defaults)) order.push_back(ref.name);
+  auto rank = [&order](const PlantDispersion& p) { return std::find(order.begin(), order.end(), p.name) - order.begin(); };
+  std::stable_sort(out->begin(), out->end(),
+                   [&rank](const PlantDispersion& a, const PlantDispersion& b) { return rank(a) < rank(b); });
+}
+
+// The [plant] rules again with the loaded model's values (a [plant.scale] support depends on them).
+void CheckPlantAgainstModel(const model::HeliParameters& params, CampaignSpec* spec, std::vector<Diagnostic>* errors) {
+  model::HeliParameters copy = params;
+  for (PlantDispersion& p : spec->plant) {
+    const std::optional<model::ParameterRef> ref = model::FindParameter(&copy, p.name);
+    SHC_CHECK(ref.has_value()) << p.name;
+    p.nominal = *ref->value;
+    if (const std::string rule = PlantRule(p, ref->range); !rule.empty()) {
+      errors->push_back(Diagnostic{spec->file, p.line, p.column, std::string(p.scale ? "plant.scale." : "plant.") + p.name,
+                                   rule + " (model " + spec->model_path + ")"});
+    }
+  }
+}
+
+void ReadSensorsSection(Reader* r, SensorErrorSpec* s) {
+  for (int g = 0; g < kNumSensorGroups; ++g) {
+    const char* key = kBiasKeys[g];
+    const toml::node* node = r->Get(key, false);
+    if (node != nullptr && node->is_array()) {
+      const toml::array& arr = *node->as_array();
+      Vector3d v = Vector3d::Zero();
+      bool ok = arr.size() == 3;
+      for (std::size_t k = 0; ok && k < 3; ++k) {
+        const std::optional<double> x = AsNumber(arr[k]);
+        ok = x && std::isfinite(*x) && std::abs(*x) <= kMaxBias[g];
+        if (ok) v(static_cast<int>(k)) = *x;
+      }
+      if (ok) {
+        s->bias_axes[g] = v;
+      } else {
+        r->Error(node, key, "must be an array of 3 numbers [x, y, z] in [-" + FormatNumber(kMaxBias[g]) + ", " +
+                                FormatNumber(kMaxBias[g]) + "] (got " + std::to_string(arr.size()) +
+                                " elements), or a dispersion drawn per axis");
+      }
+      continue;
+    }
+    ReadDispersion(r, key, &s->bias[g], Numbers(-kMaxBias[g], kMaxBias[g]));
+  }
+  for (int g = 0; g < kNumSensorGroups; ++g) {
+    if (r->Get(kNoiseKeys[g], false) == nullptr) continue;
+    Dispersion d = Constant{1.0};
+    const std::size_t before = r->errors()->size();
+    ReadDispersion(r, kNoiseKeys[g], &d, Numbers(0.0, kMaxNoiseScale));
+    if (r->errors()->size() == before) s->noise_scale[g] = d;
+  }
+  r->Finish();
+}
+
+void ReadWorldSections(Reader* top, CampaignSpec* spec) {
+  if (const toml::table* t = top->Section("environment")) {
+    Reader r(*t, top->file(), "environment.", top->errors());
+    ReadEnvironmentSection(&r, &spec->environment);
+    spec->has_world = true;
+  }
+  if (const toml::table* t = top->Section("plant")) {
+    ReadPlantSection(*t, top->file(), top->errors(), &spec->plant);
+    spec->has_world = true;
+  }
+  if (const toml::table* t = top->Section("sensors")) {
+    Reader r(*t, top->file(), "sensors.", top->errors());
+    ReadSensorsSection(&r, &spec->sensors);
+    spec->has_world = true;
+  }
+}
+
 // ---- canonical JSON --------------------------------------------------------------------------
 
 Json ChoiceValueJson(const ChoiceValue& v) {
@@ -533,6 +752,30 @@ Json DispersionJson(const Dispersion& d) {
 
 Json Vector3Json(const Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
 
+Json AddWorldJsonValue(const std::optional<Dispersion>& d) { return d ? DispersionJson(*d) : Json(); }
+
+// The world sections of the resolved spec.
+void AddWorldJson(const CampaignSpec& s, Json* resolved) {
+  const EnvironmentSpec& e = s.environment;
+  (*resolved)["environment"] = {{"wind_speed_m_s", DispersionJson(e.wind_speed_m_s)},
+                                {"wind_from_deg", DispersionJson(e.wind_from_deg)},
+                                {"wind_up_m_s", DispersionJson(e.wind_up_m_s)},
+                                {"turbulence", e.dryden ? "dryden" : "none"},
+                                {"w20_m_s", DispersionJson(e.w20_m_s)},
+                                {"altitude_m", DispersionJson(e.altitude_m)}};
+  Json plant = Json::object(), scale = Json::object();
+  for (const PlantDispersion& p : s.plant) (p.scale ? scale : plant)[p.name] = DispersionJson(p.dispersion);
+  plant["scale"] = scale;
+  (*resolved)["plant"] = plant;
+  Json sensors = Json::object();
+  for (int g = 0; g < kNumSensorGroups; ++g) {
+    const auto& axes = s.sensors.bias_axes[g];
+    sensors[kBiasKeys[g]] = axes ? Vector3Json(*axes) : DispersionJson(s.sensors.bias[g]);
+    sensors[kNoiseKeys[g]] = AddWorldJsonValue(s.sensors.noise_scale[g]);
+  }
+  (*resolved)["sensors"] = sensors;
+}
+
 Json ResolvedJson(const CampaignSpec& s) {
   Json arms = Json::array();
   for (Arm a : s.arms) arms.push_back(kArmNames[static_cast<int>(a)]);
@@ -565,7 +808,7 @@ Json ResolvedJson(const CampaignSpec& s) {
               {"identification_delay_s", s.fdd.identification_delay_s},
               {"lambda_grid", s.fdd.lambda_grid}};
   Json traces = {{"policy", ToString(s.traces.policy)}, {"first", s.traces.first}, {"every", s.traces.every}};
-  return Json{{"campaign", campaign},
+  Json resolved{{"campaign", campaign},
               {"controller", {{"mode", ToString(s.controller_mode)}}},
               {"scene", scene},
               {"fault", fault},
@@ -575,6 +818,8 @@ Json ResolvedJson(const CampaignSpec& s) {
               {"envelope",
                {{"max_attitude_rad", s.max_attitude_rad}, {"max_path_deviation_m", s.max_path_deviation_m}}},
               {"traces", traces}};
+  if (s.has_world) AddWorldJson(s, &resolved);  // absent: the spec hash of a still-air spec is unchanged
+  return resolved;
 }
 
 // ---- controller mode ---
@@ -627,6 +872,72 @@ class PointCursor {
   std::size_t next_stratified_ = 0;
 };
 
+// The world's coordinates, after every other (spec.h): environment, plant, sensor bias, noise.
+template <class Count>
+void CountWorldDims(const CampaignSpec& spec, Count count) {
+  const EnvironmentSpec& e = spec.environment;
+  for (const Dispersion* d : {&e.wind_speed_m_s, &e.wind_from_deg, &e.wind_up_m_s, &e.w20_m_s, &e.altitude_m}) {
+    count(*d, 1);
+  }
+  for (const PlantDispersion& p : spec.plant) count(p.dispersion, 1);
+  for (int g = 0; g < kNumSensorGroups; ++g) {
+    if (!spec.sensors.bias_axes[g]) count(spec.sensors.bias[g], 3);
+  }
+  for (int g = 0; g < kNumSensorGroups; ++g) {
+    if (spec.sensors.noise_scale[g]) count(*spec.sensors.noise_scale[g], 1);
+  }
+}
+
+World DrawWorld(const CampaignSpec& spec, PointCursor* cursor) {
+  World w;
+  const EnvironmentSpec& e = spec.environment;
+  w.wind_speed_m_s = cursor->DrawNumber(e.wind_speed_m_s);
+  w.wind_from_deg = cursor->DrawNumber(e.wind_from_deg);
+  w.wind_up_m_s = cursor->DrawNumber(e.wind_up_m_s);
+  w.dryden = e.dryden;
+  w.w20_m_s = cursor->DrawNumber(e.w20_m_s);
+  w.altitude_m = cursor->DrawNumber(e.altitude_m);
+  for (const PlantDispersion& p : spec.plant) {
+    const double v = cursor->DrawNumber(p.dispersion);
+    w.plant.emplace_back(p.name, p.scale ? v * p.nominal : v);
+  }
+  for (int g = 0; g < kNumSensorGroups; ++g) {
+    if (spec.sensors.bias_axes[g]) {
+      w.sensor_bias[g] = *spec.sensors.bias_axes[g];
+    } else {
+      for (int axis = 0; axis < 3; ++axis) w.sensor_bias[g](axis) = cursor->DrawNumber(spec.sensors.bias[g]);
+    }
+  }
+  for (int g = 0; g < kNumSensorGroups; ++g) {
+    if (spec.sensors.noise_scale[g]) w.noise_scale[g] = cursor->DrawNumber(*spec.sensors.noise_scale[g]);
+  }
+  return w;
+}
+
+// Every world quantity of a flight (sampled and applied use the same keys); `noise` is the
+// flight's [noise] scale, the default of the groups.
+Json WorldJson(const World& w, double noise) {
+  Json j;
+  j["wind_speed_m_s"] = w.wind_speed_m_s;
+  j["wind_from_deg"] = w.wind_from_deg;
+  j["wind_up_m_s"] = w.wind_up_m_s;
+  j["wind_ned_m_s"] = Vector3Json(SteadyWindNed(w));
+  j["turbulence"] = w.dryden ? "dryden" : "none";
+  j["w20_m_s"] = w.dryden ? Json(w.w20_m_s) : Json();
+  j["altitude_m"] = w.dryden ? Json(w.altitude_m) : Json();
+  Json plant = Json::object();
+  for (const auto& [name, value] : w.plant) plant[name] = value;
+  j["plant"] = plant;
+  Json bias = Json::object(), scale = Json::object();
+  for (int g = 0; g < kNumSensorGroups; ++g) {
+    bias[SensorGroupName(g)] = Vector3Json(w.sensor_bias[g]);
+    scale[SensorGroupName(g)] = w.noise_scale[g].value_or(noise);
+  }
+  j["sensor_bias"] = bias;
+  j["noise_scale"] = scale;
+  return j;
+}
+
 // Keys of the parameters a flight applies; the same function serves sampled and applied values.
 Json ParametersJson(const FlightSpec& f) {
   const model::ActuatorFault& fault = f.fault;
@@ -647,6 +958,7 @@ Json ParametersJson(const FlightSpec& f) {
   j["ramp_s"] = active && fault.kind == model::FaultKind::kIncipient ? Json(fault.ramp_s) : Json();
   j["hard_over_position"] =
       active && fault.kind == model::FaultKind::kHardOver ? Json(fault.hard_over_position) : Json();
+  if (!f.world.IsStill()) j["world"] = WorldJson(f.world, f.sensor_noise_scale);
   return j;
 }
 
@@ -740,6 +1052,7 @@ Result<CampaignSpec> ParseCampaignSpec(const std::string& text, const std::strin
     r.Integer("every", &spec.traces.every, 1, 100000);
     r.Finish();
   }
+  ReadWorldSections(&top, &spec);
   top.Finish();
   if (errors.empty()) {
     for (Diagnostic d : ValidateDesign(spec.design, static_cast<std::uint64_t>(spec.flights), DimsOf(spec))) {
@@ -810,6 +1123,7 @@ Result<Campaign> FinishCampaign(Result<CampaignSpec> spec_result) {
       errors.insert(errors.end(), weights.errors().begin(), weights.errors().end());
     }
   }
+  if (model.ok()) CheckPlantAgainstModel(c.params, &c.spec, &errors);
   if (!errors.empty()) return errors;
   c.lnn_hash = LnnHash(c.lnn);
   c.spec.fdd_options = fdd::DefaultDiagnoserOptions(c.params);
@@ -847,6 +1161,7 @@ DesignDims DimsOf(const CampaignSpec& spec) {
   count(f.ramp_s);
   count(spec.noise_scale);
   count(spec.position_offset_m, 3);
+  CountWorldDims(spec, count);
   return dims;
 }
 
@@ -883,6 +1198,7 @@ SampledFlight SampleFlight(const CampaignSpec& spec, const Design& design, std::
   const double noise = cursor.DrawNumber(spec.noise_scale);
   Vector3d offset;
   for (int axis = 0; axis < 3; ++axis) offset(axis) = cursor.DrawNumber(spec.position_offset_m);
+  const World world = DrawWorld(spec, &cursor);
 
   SampledFlight out;
   FlightSpec& fs = out.flight;
@@ -892,6 +1208,7 @@ SampledFlight SampleFlight(const CampaignSpec& spec, const Design& design, std::
   fs.scene = spec.scene;
   fs.sensor_noise_scale = noise;
   fs.initial_position_offset_m = offset;
+  fs.world = world;
   fs.fdd = spec.fdd_options;
   fs.identification_delay_s = spec.fdd.identification_delay_s;
   fs.lambda_grid = spec.fdd.lambda_grid;
@@ -930,6 +1247,7 @@ SampledFlight SampleFlight(const CampaignSpec& spec, const Design& design, std::
   s["bias"] = has_lambda ? Json(bias) : Json();
   s["ramp_s"] = !fault_free && kind == "incipient" ? Json(ramp) : Json();
   s["hard_over_position"] = !fault_free && kind == "hard_over" ? Json(hard_over) : Json();
+  if (!world.IsStill()) s["world"] = WorldJson(world, noise);
   out.sampled_json = s.dump();
   return out;
 }

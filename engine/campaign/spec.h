@@ -13,11 +13,17 @@
 /// each only when it is a Choice. Continuous coordinates, most important first: fault time, λ,
 /// bias, incipient ramp, sensor-noise scale, initial offset north, east, down — each only when
 /// it is dispersed (Uniform, Normal, TruncatedNormal). Constants consume no coordinate.
+/// The world's coordinates come after all of these, so a spec without world sections samples
+/// exactly as before: [environment] wind speed, wind direction, vertical wind, W20, altitude;
+/// [plant] in the model's Visit order; [sensors] bias per group (position, velocity, attitude,
+/// rate; three axes each) and then noise scale per group. (A Choice among these is a stratified
+/// factor, counted after the fault factors in the same order.)
 /// The flight seed is RandomStream(campaign seed, i, StreamId("flight")).Bits(); all arms of a
 /// flight share it (common random numbers, DESIGN §4).
 ///
 /// Thread-safety: a loaded CampaignSpec is an immutable value; SampleFlight is reentrant.
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -67,6 +73,36 @@ struct FddSpec {
   double lambda_grid = 0.05;              ///< λ̂ rounded down to this grid for the design
 };
 
+/// The [environment] section (world.h): steady wind (meteorological convention) and turbulence.
+struct EnvironmentSpec {
+  Dispersion wind_speed_m_s = Constant{0.0};  ///< [0, 30]
+  Dispersion wind_from_deg = Constant{0.0};   ///< direction the wind blows from, [-360, 360]
+  Dispersion wind_up_m_s = Constant{0.0};     ///< vertical wind, positive up, [-10, 10]
+  bool dryden = false;                        ///< turbulence = "dryden" (default "none")
+  Dispersion w20_m_s = Constant{0.0};         ///< wind at 20 ft, [0, 30]; only with dryden
+  Dispersion altitude_m = Constant{10.0};     ///< [3.048, 304.8] m (10–1000 ft); only with dryden
+};
+
+/// One [plant] dispersion: a model parameter by its dotted name (engine/model/parameter_path.h).
+struct PlantDispersion {
+  std::string name;          ///< e.g. "body.mass_kg"
+  bool scale = false;        ///< [plant.scale]: the dispersion is a factor on the model's value
+  Dispersion dispersion;
+  double nominal = 0.0;      ///< the model's value: HeliParameters{} after parsing, the model file's after LoadCampaign
+  int line = 0;              ///< position in the spec, for the check against the loaded model
+  int column = 0;
+};
+
+/// The [sensors] section: per channel group (position, velocity, attitude, rate).
+struct SensorErrorSpec {
+  /// Bias per group: the same dispersion drawn for each of the three axes...
+  std::array<Dispersion, 4> bias{Constant{0.0}, Constant{0.0}, Constant{0.0}, Constant{0.0}};
+  /// ...or three constants [x, y, z] (then `bias` is unused).
+  std::array<std::optional<Vector3d>, 4> bias_axes{};
+  /// Noise scale per group; absent: [noise] scale.
+  std::array<std::optional<Dispersion>, 4> noise_scale{};
+};
+
 /// How flights are controlled ([controller] mode).
 ///  lmi: the chapter's method: anti-windup designs of Theorems 2/3 from the controller library
 ///       and ISBP references (shc::UseControllerLibrary);
@@ -98,6 +134,11 @@ struct CampaignSpec {
   double max_attitude_rad = 1.0;                 ///< lost_control envelope
   double max_path_deviation_m = 15.0;
   TraceSpec traces;
+  // ---- the world (new sections; absent = the still world) ----
+  bool has_world = false;                  ///< any of [environment], [plant], [sensors] present
+  EnvironmentSpec environment;
+  std::vector<PlantDispersion> plant;      ///< in the model's Visit order
+  SensorErrorSpec sensors;
   /// lqr by default: bit-exact replay is guaranteed for it; lmi designs are solved per process and
   /// a replay can differ in the last bits when the solve history differs (issue #4 note).
   ControllerMode controller_mode = ControllerMode::kLqr;

@@ -13,6 +13,7 @@
 #include "engine/model/canonical.h"
 #include "engine/model/plant.h"
 #include "engine/model/sensors.h"
+#include "engine/model/turbulence.h"
 #include "engine/planning/ellipsoid.h"
 #include "engine/planning/path.h"
 
@@ -165,6 +166,50 @@ Vector<4> BumplessIntegrator(const Matrix<5, 18>& k_old, const Matrix<5, 18>& k_
   return ke.colPivHouseholderQr().solve(target);
 }
 
+// Integrator value for which the first command u* + K [xh; e] is the plant's own trim s_w (least
+// squares in e: 5 equations, 4 unknowns), so a flight in a world starts as if its loop had settled.
+Vector<4> TrimmedIntegrator(const Matrix<5, 18>& k, const Vector<14>& xh, const Vector<5>& trim_offset) {
+  const Vector<5> target = trim_offset - k.leftCols<14>() * xh;
+  const Matrix<5, 4> ke = k.rightCols<4>();
+  return ke.colPivHouseholderQr().solve(target);
+}
+
+// The flight's turbulence: the Dryden filter at the control period and its own normal stream.
+class FlightTurbulence {
+ public:
+  FlightTurbulence(const FlightSpec& spec, const model::HeliParameters& plant_params, double ts)
+      : stream_(spec.seed, static_cast<std::uint64_t>(spec.flight_index), StreamId("turbulence")),
+        axes_(MeanWindAxes(spec.world)) {
+    const model::EnvironmentParameters& env = plant_params.environment;
+    steady_ = Vector3d(env.wind_north_m_s, env.wind_east_m_s, env.wind_down_m_s);
+    on_ = spec.world.dryden && spec.world.w20_m_s > 0.0;
+    if (!on_) return;
+    const Vector3d ground = (spec.scene.path.back() - spec.scene.path.front()) / spec.duration_s;
+    filter_.emplace(model::LowAltitudeScales(spec.world.w20_m_s, spec.world.altitude_m),
+                    model::TurbulenceAirspeed((steady_ - ground).norm()), ts);
+    filter_->Start(Normals());
+  }
+  /// The gust of this period (mean-wind axes) and the total wind in NED; advances the filter.
+  void Next(Vector3d* gust_w, Vector3d* wind_n) {
+    *gust_w = on_ ? filter_->velocity() : Vector3d::Zero();
+    *wind_n = steady_ + axes_ * *gust_w;
+    if (on_) filter_->Step(Normals());
+  }
+  bool on() const { return on_; }
+
+ private:
+  model::TurbulenceNormals Normals() {
+    model::TurbulenceNormals n;
+    for (int i = 0; i < model::kTurbulenceNormals; ++i) n(i) = stream_.Normal();
+    return n;
+  }
+  RandomStream stream_;
+  Matrix3d axes_;
+  Vector3d steady_ = Vector3d::Zero();
+  bool on_ = false;
+  std::optional<model::DrydenTurbulence> filter_;
+};
+
 }  // namespace
 
 void UseControllerLibrary(FlightContext* context, std::shared_ptr<control::ControllerLibrary> library) {
@@ -247,20 +292,42 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm, 
   const double ts = params.integration.control_period_s;
   const int periods = static_cast<int>(std::lround(spec.duration_s / ts));
 
+  // ---- the world: plant parameters, trim in the plant's wind (world.h) ----
+  const World& world = spec.world;
+  const bool still = world.IsStill();
+  result.plant_parameters = still ? params : PlantParameters(params, world);
+  const model::HeliParameters& plant_params = result.plant_parameters;
+  model::TrimResult world_trim;
+  if (!still) {
+    world_trim = model::Trim(plant_params, 0.0);
+    if (!world_trim.converged) {
+      r.outcome = FlightOutcome::kError;
+      r.message = "no hover trim in this world (wind and plant parameters): max residual " +
+                  std::to_string(world_trim.residual_max);
+      return result;
+    }
+  }
+  const model::TrimResult& start_trim = still ? context.trim : world_trim;
+
   // ---- initial state, plant, sensors, FDD ----
-  model::AirframeState x0 = context.trim.state;
+  model::AirframeState x0 = start_trim.state;
   x0.segment<3>(model::kPosition.start) += spec.scene.path.front() + spec.initial_position_offset_m;
-  model::Plant plant(params, x0, context.trim.servos);
+  model::Plant plant(plant_params, x0, start_trim.servos);
   plant.SetFault(fault);
   model::SensorParameters sensor_params = params.sensors;
-  sensor_params.position_sigma_m *= spec.sensor_noise_scale;
-  sensor_params.velocity_sigma_m_s *= spec.sensor_noise_scale;
-  sensor_params.attitude_sigma_rad *= spec.sensor_noise_scale;
-  sensor_params.rate_sigma_rad_s *= spec.sensor_noise_scale;
+  auto scale = [&](SensorGroup g) { return world.noise_scale[static_cast<int>(g)].value_or(spec.sensor_noise_scale); };
+  sensor_params.position_sigma_m *= scale(SensorGroup::kPosition);
+  sensor_params.velocity_sigma_m_s *= scale(SensorGroup::kVelocity);
+  sensor_params.attitude_sigma_rad *= scale(SensorGroup::kAttitude);
+  sensor_params.rate_sigma_rad_s *= scale(SensorGroup::kRate);
   model::SensorModel sensors(sensor_params, RandomStream(spec.seed, static_cast<std::uint64_t>(spec.flight_index),
                                                          StreamId("sensors")));
+  model::Measurement sensor_bias;
+  for (int g = 0; g < kNumSensorGroups; ++g) sensor_bias.segment<3>(3 * g) = world.sensor_bias[g];
+  FlightTurbulence turbulence(spec, plant_params, ts);
   fdd::FaultDiagnoser diagnoser(*context.fdd_model, context.lnn, spec.fdd);
   fdd::State start = context.fdd_model->trim_state();
+  if (!still) start = model::ToEuler(start_trim.state).head<14>();  // the filter starts on the true trim
   start.segment<3>(0) += spec.scene.path.front();
   diagnoser.Reset(start);
 
@@ -328,6 +395,12 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm, 
   const Vector<5> max_slew = ts * (Vector<5>() << act.swash_rate_limit_per_s, act.swash_rate_limit_per_s,
                                    act.swash_rate_limit_per_s, act.tail_rate_limit_per_s,
                                    act.rotor_speed_rate_limit_per_s).finished();
+  if (!still) {
+    servo_model = start_trim.servos;
+    Vector<14> xh = start - x_trim;
+    xh.head<3>() -= legs[0].centre;
+    integrator = TrimmedIntegrator(legs[0].design.K, xh, start_trim.servos - u_trim);
+  }
   bool reconfigured = false;
   double wssr_pre = kNaN, wssr_post = kNaN;
   double saturated_run_s = 0.0;
@@ -374,7 +447,8 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm, 
     if (ended || k == periods) break;
 
     // ---- sensors and FDD ----
-    const model::Measurement y = sensors.Measure(x);
+    model::Measurement y = sensors.Measure(x);
+    if (!still) y += sensor_bias;
     const fdd::DiagnoserStep fdd_step = diagnoser.Step(t, servo_model, y);
     if (fault.active() && t >= fault.onset_s) {
       wssr_post = std::isnan(wssr_post) ? fdd_step.detection.wssr : std::max(wssr_post, fdd_step.detection.wssr);
@@ -517,6 +591,13 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm, 
     const Vector<4> output_error(-xe(0), -xe(1), -xe(2), -xe(8));
     integrator += ts * output_error - ts * (current.design.Ec * phi);
 
+    Vector3d gust = Vector3d::Zero(), wind = Vector3d::Zero();
+    if (turbulence.on()) {
+      turbulence.Next(&gust, &wind);
+      plant.SetWind(wind);
+    } else if (spec.trace_every > 0) {
+      turbulence.Next(&gust, &wind);  // the steady wind, for the trace
+    }
     plant.Step(command);
     servo_model += (command - servo_model).cwiseMax(-max_slew).cwiseMin(max_slew);
     const bool any_clipped = (phi.head<4>().array() != 0.0).any() || plant.clipped().head<4>().any();
@@ -538,6 +619,8 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm, 
       row.isolation_residual = fdd_step.isolation.mean_residual;
       row.isolated = isolated;
       row.lambda_hat = diagnoser.ahc().valid ? diagnoser.ahc().effectiveness : 1.0;
+      row.wind_ned = wind;
+      row.turbulence = gust;
       result.trace.push_back(row);
     }
   }

@@ -36,6 +36,7 @@
 #include "engine/model/trim.h"
 #include "engine/planning/isbp.h"
 #include "engine/shc/flight_record.h"
+#include "engine/shc/world.h"
 
 namespace shc {
 
@@ -125,7 +126,10 @@ struct FlightSpec {
   double duration_s = 60.0;
   model::ActuatorFault fault;           ///< inactive: fault-free
   Scene scene;
-  double sensor_noise_scale = 1.0;      ///< multiplies every sensor σ
+  double sensor_noise_scale = 1.0;      ///< multiplies every sensor σ (World::noise_scale per group)
+  /// Wind, turbulence, plant parameters and sensor errors of the plant side (world.h). The plant
+  /// starts trimmed in the world (its wind, its parameters); the FDD and the designs stay nominal.
+  World world;
   Vector3d initial_position_offset_m = Vector3d::Zero();
   fdd::DiagnoserOptions fdd;
   double identification_delay_s = 1.0;  ///< reconfigure this long after isolation (λ̂ window)
@@ -150,6 +154,8 @@ struct TraceRow {
   std::array<double, 4> isolation_residual{};
   int isolated = -1;
   double lambda_hat = 1.0;
+  Vector3d wind_ned = Vector3d::Zero();       ///< total wind the plant sees (steady + gust), NED [m/s]
+  Vector3d turbulence = Vector3d::Zero();     ///< gust in the mean-wind axes (u, v, w) [m/s]
 };
 
 /// One reference of a plan with its sets, for `--trace` and `--plot` (seed Figs. 11–14); recorded
@@ -166,6 +172,8 @@ struct PlannedSet {
 
 struct FlightResult {
   FlightRecord record;
+  /// The parameters the plant flew with (the model with the world's dispersions and steady wind).
+  model::HeliParameters plant_parameters;
   std::vector<TraceRow> trace;
   std::vector<PlannedSet> sets;  ///< empty unless traced (see PlannedSet)
 };
