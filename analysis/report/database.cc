@@ -56,7 +56,9 @@ constexpr const char* kFlightSql =
     "SELECT campaign_id, flight_index, arm, fault_actuator, t_fault_s, fault_lambda, fault_bias, "
     "outcome, flight_time_s, detected, detection_delay_s, false_alarm, false_alarm_count, "
     "wssr_max_pre_onset, wssr_max_post_onset, isolated_actuator, lambda_hat, bias_hat, "
-    "is_fault_free, correct_isolation, wrong_isolation, missed, pre_onset_s "
+    "is_fault_free, correct_isolation, wrong_isolation, missed, pre_onset_s, "
+    "COALESCE(json_extract(parameters_json, '$.applied.world.wind_speed_m_s'), 0.0), "
+    "COALESCE(json_extract(parameters_json, '$.applied.world.w20_m_s'), 0.0) "
     "FROM v_flight_fdd ORDER BY campaign_id, arm, flight_index";
 
 }  // namespace
@@ -163,6 +165,8 @@ Result<DatabaseContents> ReadDatabase(const std::string& path) {
           f.wrong_isolation = Int(s, 20) != 0;
           f.missed = Int(s, 21) != 0;
           f.pre_onset_s = Real(s, 22);
+          f.wind_speed_m_s = Real(s, 23);
+          f.w20_m_s = Real(s, 24);
           contents.flights.push_back(std::move(f));
         }));
 

@@ -75,6 +75,10 @@ struct FlightRow {
   bool wrong_isolation = false;
   bool missed = false;
   double pre_onset_s = 0.0;
+  /// The flight's world (docs/world.md) from parameters_json's applied world object; 0 when the
+  /// flight flew in still air (no world object).
+  double wind_speed_m_s = 0.0;
+  double w20_m_s = 0.0;  ///< 0 also with turbulence = "none"
 };
 
 /// The aggregate views for one (campaign, arm); counts are 0 when a view has no row for the arm.

@@ -430,6 +430,30 @@ Layout LayoutReport(const json& report) {
     }
   }
   {
+    Section& x = section("world-strata", "World strata: wind and turbulence");
+    x.blocks.push_back(Text("Per bin of the flight's steady wind speed and of its turbulence intensity W20 "
+                            "(0 = no turbulence; light 7.7, moderate 15.4, severe 23.2 m/s): N, P(detect) "
+                            "of the faulty flights, P(false alarm) of the fault-free flights and P(safe) of "
+                            "all flights, Wilson 95 %. Still-air flights are in the first bins."));
+    for (const json& c : campaigns) {
+      for (const json& a : c["arms"]) {
+        for (const char* key : {"wind_speed_m_s", "w20_m_s"}) {
+          const bool wind = std::string(key) == "wind_speed_m_s";
+          Table t{Prefix(report, c) + "arm " + Str(a["name"]) + (wind ? ": steady wind speed" : ": turbulence W20"),
+                  {wind ? "wind [m/s]" : "W20 [m/s]", "N", "P(detect)", "P(false alarm)", "P(safe)"},
+                  {}};
+          for (const json& b : a["world_strata"][key]) {
+            const std::string upper = b["upper"].is_null() ? std::string("inf") : FormatValue(b["upper"]);
+            t.rows.push_back({"[" + FormatValue(b["lower"]) + ", " + upper + ")", b["n"].dump(),
+                              ShortProportion(b["p_detect"]), ShortProportion(b["p_false_alarm"]),
+                              ShortProportion(b["p_safe"])});
+          }
+          x.blocks.push_back(TableBlock(t));
+        }
+      }
+    }
+  }
+  {
     Section& x = section("paired", "Paired arm comparison");
     x.blocks.push_back(Text("Pairs are the same flight_index flown in two arms (common random "
                             "numbers). Exact McNemar test on the discordant pairs (two-sided p); "

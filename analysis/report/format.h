@@ -18,7 +18,7 @@ namespace shc::report {
 inline constexpr const char* kSectionIds[] = {
     "summary",  "detection",     "false-alarm",    "isolation",  "confusion", "outcomes",
     "conditional-safety", "delay", "identification", "deadline", "recoverability",
-    "stratified", "paired",      "convergence",    "roc",        "zero-failure", "gates"};
+    "stratified", "world-strata", "paired", "convergence",    "roc",        "zero-failure", "gates"};
 
 /// One line (or band) of a plot. `lower`/`upper` empty: no band / error bar.
 struct PlotSeries {

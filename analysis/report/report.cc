@@ -7,6 +7,7 @@
 #include <map>
 #include <set>
 #include <span>
+#include <vector>
 
 #include "analysis/stats/curves.h"
 #include "analysis/stats/intervals.h"
@@ -131,6 +132,40 @@ struct Bins {
 
 json BinLabel(std::span<const double> edges, int i) {
   return json::array({edges[i], edges[i + 1]});
+}
+
+// P(detect) (faulty flights), P(false alarm) (fault-free flights, as the headline rate) and
+// P(safe) (all flights) per bin of `value`; the last bin is open-ended.
+json WorldStratum(std::span<const FlightRow> rows, std::span<const double> edges, double (*value)(const FlightRow&)) {
+  const int nbins = static_cast<int>(edges.size());
+  std::vector<Counter> detect(edges.size()), false_alarm(edges.size()), safe(edges.size());
+  for (const FlightRow& f : rows) {
+    const double v = value(f);
+    int b = nbins - 1;
+    while (b > 0 && v < edges[static_cast<std::size_t>(b)]) --b;
+    const auto i = static_cast<std::size_t>(b);
+    if (f.is_fault_free) {
+      false_alarm[i].Add(f.false_alarm);
+    } else {
+      detect[i].Add(f.detected);
+    }
+    safe[i].Add(Safe(f));
+  }
+  json out = json::array();
+  for (std::size_t i = 0; i < edges.size(); ++i) {
+    out.push_back({{"lower", edges[i]},
+                   {"upper", i + 1 < edges.size() ? json(edges[i + 1]) : json(nullptr)},
+                   {"n", safe[i].n},
+                   {"p_detect", detect[i].Json()},
+                   {"p_false_alarm", false_alarm[i].Json()},
+                   {"p_safe", safe[i].Json()}});
+  }
+  return out;
+}
+
+json WorldStrataJson(std::span<const FlightRow> rows) {
+  return {{"wind_speed_m_s", WorldStratum(rows, kWindSpeedEdges, [](const FlightRow& f) { return f.wind_speed_m_s; })},
+          {"w20_m_s", WorldStratum(rows, kW20Edges, [](const FlightRow& f) { return f.w20_m_s; })}};
 }
 
 json ArmReport(const std::string& arm, std::span<const FlightRow> rows, const ViewCounts& v,
@@ -307,6 +342,7 @@ json ArmReport(const std::string& arm, std::span<const FlightRow> rows, const Vi
     j["recoverability"] = {{"maps", map}, {"unbinned_faulty_flights", unbinned}};
     j["stratified"] = strata;
   }
+  j["world_strata"] = WorldStrataJson(rows);
 
   // ---- convergence of the headline rates vs N (flight-index order) ----
   {

@@ -34,6 +34,10 @@ inline constexpr std::size_t kMaxRocPoints = 200;
 inline constexpr double kLambdaEdges[] = {0.0, 0.25, 0.5, 0.75, 1.0};
 /// Fault-time bins: this many equal-width bins over the campaign's observed onset range.
 inline constexpr int kFaultTimeBins = 4;
+/// World strata (docs/world.md): steady wind speed bins [m/s] and turbulence-intensity bins by
+/// W20 [m/s] (0 = none; 7.7 light, 15.4 moderate, 23.2 severe); the last bin of each is open.
+inline constexpr double kWindSpeedEdges[] = {0.0, 2.0, 4.0, 6.0, 8.0};
+inline constexpr double kW20Edges[] = {0.0, 1e-9, 7.7, 15.4, 23.2};
 /// Detection-delay bins [s] of the deadline table (the last is open-ended).
 inline constexpr double kDelayEdges[] = {0.0, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0};
 
