@@ -49,6 +49,29 @@ void BM_ShcFlightWarmLibrary(benchmark::State& state) {
 }
 BENCHMARK(BM_ShcFlightWarmLibrary)->Unit(benchmark::kMillisecond)->Iterations(5);
 
+// The same flight in a world (docs/world.md): 5 m/s from the north-east, moderate Dryden
+// turbulence, a dispersed mass and c.g. and sensor biases: the per-flight trim in the world, the
+// filter step and the wind each period. Compare with BM_ShcFlightWarmLibrary (issue 11: <= 1.1x).
+FlightSpec InAWorld(FlightSpec s) {
+  s.world.wind_speed_m_s = 5.0;
+  s.world.wind_from_deg = 45.0;
+  s.world.dryden = true;
+  s.world.w20_m_s = 15.4;
+  s.world.plant = {{"body.mass_kg", 8.5}, {"body.cg_offset_x_m", 0.01}};
+  s.world.sensor_bias[0] = Vector3d(0.1, -0.1, 0.0);
+  return s;
+}
+
+void BM_ShcFlightWarmLibraryWorld(benchmark::State& state) {
+  const model::HeliParameters params;
+  FlightContext context = MakeFlightContext(params, fdd::LnnWeights{});
+  UseControllerLibrary(&context, std::make_shared<control::ControllerLibrary>(control::MakeHoverDesignBasis(params)));
+  const FlightSpec spec = InAWorld(PaperSevenOne(context));
+  Fly(context, spec, Arm::kShc);  // warm the library with this flight's designs
+  for (auto _ : state) benchmark::DoNotOptimize(Fly(context, spec, Arm::kShc));
+}
+BENCHMARK(BM_ShcFlightWarmLibraryWorld)->Unit(benchmark::kMillisecond)->Iterations(5);
+
 void BM_LqrFlight(benchmark::State& state) {
   const model::HeliParameters params;
   const FlightContext context = MakeFlightContext(params, fdd::LnnWeights{});
@@ -56,6 +79,14 @@ void BM_LqrFlight(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(Fly(context, spec, Arm::kShc));
 }
 BENCHMARK(BM_LqrFlight)->Unit(benchmark::kMillisecond)->Iterations(5);
+
+void BM_LqrFlightWorld(benchmark::State& state) {
+  const model::HeliParameters params;
+  const FlightContext context = MakeFlightContext(params, fdd::LnnWeights{});
+  const FlightSpec spec = InAWorld(PaperSevenOne(context));
+  for (auto _ : state) benchmark::DoNotOptimize(Fly(context, spec, Arm::kShc));
+}
+BENCHMARK(BM_LqrFlightWorld)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 }  // namespace
 }  // namespace shc

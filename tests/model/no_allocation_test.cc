@@ -6,6 +6,7 @@
 #include "engine/model/plant.h"
 #include "engine/model/sensors.h"
 #include "engine/model/trim.h"
+#include "engine/model/turbulence.h"
 #include "tests/support/allocation_counter.h"
 
 namespace shc::model {
@@ -37,6 +38,32 @@ TEST(NoAllocationTest, PlantAndSensorStepsDoNotAllocate) {
     EXPECT_EQ(counter.count(), 0);
   }
   EXPECT_TRUE(sum.allFinite());
+  EXPECT_TRUE(plant.finite());
+}
+
+TEST(NoAllocationTest, TurbulenceAndWindStepsDoNotAllocate) {
+  HeliParameters p;
+  p.environment.wind_north_m_s = -5.0;
+  const TrimResult trim = Trim(p, 0.0);
+  ASSERT_TRUE(trim.converged);
+  Plant plant(p, trim.state, trim.servos);
+  DrydenTurbulence turbulence(LowAltitudeScales(15.4, 10.0), 5.0, p.integration.control_period_s);
+  RandomStream stream(1, 2, StreamId("turbulence"));
+  auto normals = [&stream] {
+    TurbulenceNormals n;
+    for (int i = 0; i < kTurbulenceNormals; ++i) n(i) = stream.Normal();
+    return n;
+  };
+  turbulence.Start(normals());
+  {
+    test::AllocationCounter counter;
+    for (int k = 0; k < 200; ++k) {
+      plant.SetWind(Vector3d(-5.0, 0.0, 0.0) + turbulence.velocity());
+      turbulence.Step(normals());
+      plant.Step(trim.servos);
+    }
+    EXPECT_EQ(counter.count(), 0);
+  }
   EXPECT_TRUE(plant.finite());
 }
 
