@@ -41,9 +41,6 @@ constexpr double kMaxNoiseScale = 100.0;
 constexpr double kMaxInitialOffsetM = 10.0;
 constexpr int kMaxIsolationHold = 10000;
 
-const char* const kArmNames[] = {"shc", "reconfig_only", "no_ftc", "oracle_fdd"};
-const char* const kActuatorNames[] = {"left", "right", "back", "tail"};
-const char* const kKindNames[] = {"abrupt", "incipient", "stuck", "hard_over"};
 
 std::string FormatNumber(double value) {
   char buffer[32];
@@ -395,17 +392,14 @@ void ReadCampaignSection(Reader* r, const std::string& base_directory, CampaignS
         const toml::node& e = (*arr)[k];
         const auto* s = e.as_string();
         const std::string key = "arms[" + std::to_string(k) + "]";
-        int arm = -1;
-        for (int a = 0; a < kNumArms; ++a) {
-          if (s != nullptr && s->get() == kArmNames[a]) arm = a;
-        }
-        if (arm < 0) {
-          r->Error(&e, key, std::string("must be one of shc, reconfig_only, no_ftc, oracle_fdd (got ") +
+        const std::optional<Arm> arm = s != nullptr ? ArmFromName(s->get()) : std::nullopt;
+        if (!arm) {
+          r->Error(&e, key, "must be one of " + JoinedNamesIn(kArmNames) + " (got " +
                                 (s != nullptr ? "\"" + s->get() + "\"" : std::string(io::TomlTypeName(e))) + ")");
-        } else if (std::find(spec->arms.begin(), spec->arms.end(), static_cast<Arm>(arm)) != spec->arms.end()) {
+        } else if (std::find(spec->arms.begin(), spec->arms.end(), *arm) != spec->arms.end()) {
           r->Error(&e, key, "arm \"" + s->get() + "\" appears twice");
         } else {
-          spec->arms.push_back(static_cast<Arm>(arm));
+          spec->arms.push_back(*arm);
         }
       }
     }
@@ -469,9 +463,9 @@ void ReadSceneSection(Reader* r, Scene* scene) {
 
 void ReadFaultSection(Reader* r, double duration_s, FaultSpec* fault) {
   r->Number("fault_free_share", &fault->fault_free_share, Bounds{0.0, 1.0});
-  ParameterRule actuator{true, {kActuatorNames, kActuatorNames + 4}, {}, false};
+  ParameterRule actuator{true, NamesIn(model::kActuatorNames, 0, model::kNumFailableActuators), {}, false};
   ReadDispersion(r, "actuator", &fault->actuator, actuator);
-  ParameterRule kind{true, {kKindNames, kKindNames + 4}, {}, false};
+  ParameterRule kind{true, NamesIn(model::kFaultKindNames, 1), {}, false};  // every kind but "none"
   ReadDispersion(r, "kind", &fault->kind, kind);
   ReadDispersion(r, "time_s", &fault->time_s, ParameterRule{false, {}, Bounds{0.0, duration_s}, false});
   ReadDispersion(r, "lambda", &fault->lambda, ParameterRule{false, {}, Bounds{0.0, 1.0}, false});
@@ -535,7 +529,7 @@ Json Vector3Json(const Vector3d& v) { return Json::array({v.x(), v.y(), v.z()});
 
 Json ResolvedJson(const CampaignSpec& s) {
   Json arms = Json::array();
-  for (Arm a : s.arms) arms.push_back(kArmNames[static_cast<int>(a)]);
+  for (Arm a : s.arms) arms.push_back(ArmName(a));
   Json campaign = {{"name", s.name},          {"seed", s.seed},
                    {"flights", s.flights},    {"design", ToString(s.design)},
                    {"arms", arms},            {"duration_s", s.duration_s},
@@ -637,7 +631,7 @@ Json ParametersJson(const FlightSpec& f) {
   j["position_offset_m"] = Vector3Json(f.initial_position_offset_m);
   const bool active = fault.active();
   j["fault_free"] = !active;
-  j["actuator"] = active ? kActuatorNames[fault.actuator] : "none";
+  j["actuator"] = active ? model::ActuatorName(static_cast<model::Actuator>(fault.actuator)) : "none";
   j["kind"] = active ? model::FaultKindName(fault.kind) : "none";
   j["t_fault_s"] = active ? Json(fault.onset_s) : Json();
   const bool has_lambda = active && (fault.kind == model::FaultKind::kAbrupt ||
@@ -899,8 +893,12 @@ SampledFlight SampleFlight(const CampaignSpec& spec, const Design& design, std::
   fs.max_path_deviation_m = spec.max_path_deviation_m;
   fs.trace_every = 0;
   if (!fault_free) {
-    fs.fault.actuator = model::ActuatorFromName(actuator.c_str());
-    model::FaultKindFromName(kind.c_str(), &fs.fault.kind);
+    // The spec's rules admit only these names (ReadFaultSection), so both lookups succeed.
+    const std::optional<model::Actuator> fault_actuator = model::ActuatorFromName(actuator);
+    const std::optional<model::FaultKind> fault_kind = model::FaultKindFromName(kind);
+    SHC_CHECK(fault_actuator && fault_kind) << "sampled fault '" << actuator << "' '" << kind << "' has no enum";
+    fs.fault.actuator = static_cast<int>(*fault_actuator);
+    fs.fault.kind = *fault_kind;
     fs.fault.onset_s = onset;
     fs.fault.effectiveness = lambda;
     fs.fault.bias = bias;

@@ -51,11 +51,9 @@ CLI::App* GetOrAddCampaignCommand(CLI::App& app) {
 
 Arm ArmOrThrow(const std::string& name, const campaign::CampaignSpec& spec) {
   if (name.empty()) return spec.arms.front();
-  Arm arm;
-  if (!ArmFromName(name, &arm)) {
-    throw InputError("--arm", "must be one of shc, reconfig_only, no_ftc, oracle_fdd (got '" + name + "')");
-  }
-  return arm;
+  const std::optional<Arm> arm = ArmFromName(name);
+  if (!arm) throw InputError("--arm", "must be one of " + JoinedNamesIn(kArmNames) + " (got '" + name + "')");
+  return *arm;
 }
 
 std::string FormatDuration(double s) {
@@ -260,8 +258,9 @@ model::ActuatorFault ParseFault(const std::string& text) {
   if (text == "none") return f;
   const auto colon = text.find(':'), at = text.find('@');
   if (colon == std::string::npos || at == std::string::npos || at < colon) throw InputError("--fault", rule);
-  f.actuator = model::ActuatorFromName(text.substr(0, colon).c_str());
-  if (f.actuator < 0 || f.actuator > 3) throw InputError("--fault", rule);
+  const std::optional<model::Actuator> actuator = model::ActuatorFromName(text.substr(0, colon));
+  if (!actuator || static_cast<int>(*actuator) >= model::kNumFailableActuators) throw InputError("--fault", rule);
+  f.actuator = static_cast<int>(*actuator);
   f.kind = model::FaultKind::kAbrupt;
   try {
     std::size_t used = 0;
@@ -299,14 +298,15 @@ void PrintRecord(const FlightRecord& r, bool json) {
   };
   std::printf("flight %lld arm %s seed %llu\n", static_cast<long long>(r.flight_index), r.arm.c_str(),
               static_cast<unsigned long long>(r.seed));
-  std::printf("  fault      actuator %d kind %s t %s lambda %s bias %s\n", r.fault_actuator, r.fault_kind.c_str(),
+  std::printf("  fault      actuator %s kind %s t %s lambda %s bias %s\n", model::ActuatorIndexName(r.fault_actuator),
+              r.fault_kind.c_str(),
               opt(r.t_fault).c_str(), opt(r.fault_lambda).c_str(), opt(r.fault_bias).c_str());
   std::printf("  outcome    %s%s%s after %.2f s\n", FlightOutcomeName(r.outcome), r.message.empty() ? "" : ": ",
               r.message.c_str(), r.flight_time_s);
   std::printf("  fdd        detected %s t_alarm %s t_detect %s delay %s false_alarm %s\n",
               r.detected ? "yes" : "no", opt(r.t_alarm).c_str(), opt(r.t_detect).c_str(),
               opt(r.detection_delay_s).c_str(), r.false_alarm ? "yes" : "no");
-  std::printf("  isolation  actuator %d t %s lambda_hat %s bias_hat %s\n", r.isolated_actuator,
+  std::printf("  isolation  actuator %s t %s lambda_hat %s bias_hat %s\n", model::ActuatorIndexName(r.isolated_actuator),
               opt(r.t_isolate).c_str(), opt(r.lambda_hat).c_str(), opt(r.bias_hat).c_str());
   std::printf("  ftc        max tracking error %s m, final position error %s m, saturated %.2f s\n",
               opt(r.max_tracking_error_m).c_str(), opt(r.final_position_error_m).c_str(), r.time_saturated_s);

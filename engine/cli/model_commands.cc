@@ -172,8 +172,9 @@ StepInput ParseStepInput(const std::string& text) {
                            "back, tail, rotor_speed (got '" + text + "')";
   if (colon == std::string::npos || at == std::string::npos || at < colon) throw InputError("--input", rule);
   StepInput s{};
-  s.actuator = model::ActuatorFromName(text.substr(0, colon).c_str());
-  if (s.actuator < 0) throw InputError("--input", rule);
+  const std::optional<model::Actuator> actuator = model::ActuatorFromName(text.substr(0, colon));
+  if (!actuator) throw InputError("--input", rule);
+  s.actuator = static_cast<int>(*actuator);
   try {
     std::size_t used = 0;
     const std::string d = text.substr(colon + 1, at - colon - 1), t = text.substr(at + 1);

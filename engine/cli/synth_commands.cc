@@ -49,8 +49,9 @@ control::DesignRequest ParseFault(const SynthOptions& o) {
                            "[0, 1], e.g. left:0.6 (got '" + o.fault + "')";
   const auto colon = o.fault.find(':');
   if (colon == std::string::npos) throw InputError("--fault", rule);
-  r.actuator = model::ActuatorFromName(o.fault.substr(0, colon).c_str());
-  if (r.actuator < 0 || r.actuator >= model::kNumFailableActuators) throw InputError("--fault", rule);
+  const std::optional<model::Actuator> actuator = model::ActuatorFromName(o.fault.substr(0, colon));
+  if (!actuator || static_cast<int>(*actuator) >= model::kNumFailableActuators) throw InputError("--fault", rule);
+  r.actuator = static_cast<int>(*actuator);
   try {
     std::size_t used = 0;
     const std::string value = o.fault.substr(colon + 1);

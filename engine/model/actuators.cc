@@ -1,31 +1,12 @@
 #include "engine/model/actuators.h"
 
 #include <algorithm>
-#include <cstring>
 
 namespace shc::model {
 
-const char* FaultKindName(FaultKind kind) {
-  switch (kind) {
-    case FaultKind::kNone: return "none";
-    case FaultKind::kAbrupt: return "abrupt";
-    case FaultKind::kIncipient: return "incipient";
-    case FaultKind::kStuck: return "stuck";
-    case FaultKind::kHardOver: return "hard_over";
-  }
-  return "?";
-}
+const char* FaultKindName(FaultKind kind) { return NameIn(kFaultKindNames, kind); }
 
-bool FaultKindFromName(const char* name, FaultKind* kind) {
-  for (FaultKind k : {FaultKind::kNone, FaultKind::kAbrupt, FaultKind::kIncipient, FaultKind::kStuck,
-                      FaultKind::kHardOver}) {
-    if (std::strcmp(name, FaultKindName(k)) == 0) {
-      *kind = k;
-      return true;
-    }
-  }
-  return false;
-}
+std::optional<FaultKind> FaultKindFromName(std::string_view name) { return FromNameIn(kFaultKindNames, name); }
 
 ActuatorHealth HealthAt(const ActuatorFault& fault, double t, double position_at_onset) {
   ActuatorHealth h;

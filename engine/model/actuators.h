@@ -17,9 +17,17 @@
 namespace shc::model {
 
 enum class FaultKind : int { kNone = 0, kAbrupt, kIncipient, kStuck, kHardOver };
+/// The fault kinds' names (common/names.h); row 0 is "none", the rest are faults.
+inline constexpr std::array<NamedValue<FaultKind>, 5> kFaultKindNames{{
+    {FaultKind::kNone, "none"},
+    {FaultKind::kAbrupt, "abrupt"},
+    {FaultKind::kIncipient, "incipient"},
+    {FaultKind::kStuck, "stuck"},
+    {FaultKind::kHardOver, "hard_over"},
+}};
 const char* FaultKindName(FaultKind kind);
-/// Parses "none" | "abrupt" | "incipient" | "stuck" | "hard_over"; false if unknown.
-bool FaultKindFromName(const char* name, FaultKind* kind);
+/// The kind named `name` ("none" | "abrupt" | "incipient" | "stuck" | "hard_over"), or std::nullopt.
+std::optional<FaultKind> FaultKindFromName(std::string_view name);
 
 /// One actuator fault (ground truth of a flight).
 struct ActuatorFault {

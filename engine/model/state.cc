@@ -1,26 +1,16 @@
 #include "engine/model/state.h"
 
 #include <cmath>
-#include <cstring>
 
 namespace shc::model {
 
-const char* ActuatorName(Actuator a) {
-  switch (a) {
-    case Actuator::kLeft: return "left";
-    case Actuator::kRight: return "right";
-    case Actuator::kBack: return "back";
-    case Actuator::kTail: return "tail";
-    case Actuator::kRotorSpeed: return "rotor_speed";
-  }
-  return "?";
-}
+const char* ActuatorName(Actuator a) { return NameIn(kActuatorNames, a); }
 
-int ActuatorFromName(const char* name) {
-  for (int i = 0; i < kNumActuators; ++i) {
-    if (std::strcmp(name, ActuatorName(static_cast<Actuator>(i))) == 0) return i;
-  }
-  return -1;
+std::optional<Actuator> ActuatorFromName(std::string_view name) { return FromNameIn(kActuatorNames, name); }
+
+const char* ActuatorIndexName(int index) {
+  if (index == -1) return "none";
+  return index >= 0 && index < kNumActuators ? ActuatorName(static_cast<Actuator>(index)) : "?";
 }
 
 const char* DesignStateName(int i) {

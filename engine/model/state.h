@@ -14,7 +14,12 @@
 /// Euler-coordinates state (16) used for linearisation: the quaternion replaced by (φ, θ, ψ).
 /// Design state (14) of seed Eq. E130: [px py pz u v w φ θ ψ p q r a1s b1s].
 
+#include <array>
+#include <optional>
+#include <string_view>
+
 #include "engine/common/eigen_types.h"
+#include "engine/common/names.h"
 
 namespace shc::model {
 
@@ -49,10 +54,21 @@ inline constexpr int kNumActuators = 5;
 inline constexpr int kNumFailableActuators = 4;  ///< the rotor-speed actuator never fails (seed §3)
 using ServoVector = Vector<kNumActuators>;
 
+/// The actuators' names (common/names.h); the first kNumFailableActuators rows are the failable ones.
+inline constexpr std::array<NamedValue<Actuator>, kNumActuators> kActuatorNames{{
+    {Actuator::kLeft, "left"},
+    {Actuator::kRight, "right"},
+    {Actuator::kBack, "back"},
+    {Actuator::kTail, "tail"},
+    {Actuator::kRotorSpeed, "rotor_speed"},
+}};
 /// "left", "right", "back", "tail", "rotor_speed".
 const char* ActuatorName(Actuator a);
-/// Index 0..4 for a name, or -1.
-int ActuatorFromName(const char* name);
+/// The actuator named `name`, or std::nullopt.
+std::optional<Actuator> ActuatorFromName(std::string_view name);
+/// The name of actuator index 0..4, "none" for −1 (an index the record and the schema keep for
+/// "no actuator"), "?" for anything else.
+const char* ActuatorIndexName(int index);
 
 /// Names of the design states, inputs and outputs, for JSON and traces.
 const char* DesignStateName(int i);

@@ -171,25 +171,9 @@ void UseControllerLibrary(FlightContext* context, std::shared_ptr<control::Contr
   context->library = std::move(library);
 }
 
-const char* ArmName(Arm arm) {
-  switch (arm) {
-    case Arm::kShc: return "shc";
-    case Arm::kReconfigOnly: return "reconfig_only";
-    case Arm::kNoFtc: return "no_ftc";
-    case Arm::kOracleFdd: return "oracle_fdd";
-  }
-  return "?";
-}
+const char* ArmName(Arm arm) { return NameIn(kArmNames, arm); }
 
-bool ArmFromName(const std::string& name, Arm* arm) {
-  for (int i = 0; i < kNumArms; ++i) {
-    if (name == ArmName(static_cast<Arm>(i))) {
-      *arm = static_cast<Arm>(i);
-      return true;
-    }
-  }
-  return false;
-}
+std::optional<Arm> ArmFromName(std::string_view name) { return FromNameIn(kArmNames, name); }
 
 ControllerProvider MakeLqrProvider(const model::DesignModel& design, const ControllerWeights& weights) {
   return [design, weights](const Vector<5>& effectiveness) {

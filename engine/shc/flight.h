@@ -19,13 +19,17 @@
 ///
 /// A flight is a pure function of (context, spec, arm): no clock, no global state, no I/O.
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "engine/common/eigen_types.h"
+#include "engine/common/names.h"
 #include "engine/control/controller_library.h"
 #include "engine/fdd/diagnoser.h"
 #include "engine/fdd/lnn.h"
@@ -41,8 +45,16 @@ namespace shc {
 
 enum class Arm : int { kShc = 0, kReconfigOnly, kNoFtc, kOracleFdd };
 inline constexpr int kNumArms = 4;
+/// The arms' names (common/names.h).
+inline constexpr std::array<NamedValue<Arm>, kNumArms> kArmNames{{
+    {Arm::kShc, "shc"},
+    {Arm::kReconfigOnly, "reconfig_only"},
+    {Arm::kNoFtc, "no_ftc"},
+    {Arm::kOracleFdd, "oracle_fdd"},
+}};
 const char* ArmName(Arm arm);
-bool ArmFromName(const std::string& name, Arm* arm);
+/// The arm named `name`, or std::nullopt.
+std::optional<Arm> ArmFromName(std::string_view name);
 
 /// A sphere obstacle in NED [m].
 struct SphereObstacle {
