@@ -91,15 +91,8 @@ Result<DatabaseContents> ReadDatabase(const std::string& path) {
   std::int64_t version = 0;
   error = Query(raw, "PRAGMA user_version", [&](sqlite3_stmt* s) { version = Int(s, 0); });
   if (!error.empty()) return std::vector<Diagnostic>{FileError(path, "user_version", error)};
-  if (version != kSupportedSchemaVersion) {
-    const std::string why = version > kSupportedSchemaVersion
-                                ? "newer than this shc reads (written by a later shc?)"
-                                : "unknown to this shc";
-    return std::vector<Diagnostic>{FileError(
-        path, "user_version",
-        "schema version " + std::to_string(version) + " is " + why + "; this shc reads version " +
-            std::to_string(kSupportedSchemaVersion) + " only")};
-  }
+  const std::string version_problem = SchemaVersionProblem(version, path, kSupportedSchemaVersion);
+  if (!version_problem.empty()) return std::vector<Diagnostic>{FileError(path, "user_version", version_problem)};
   contents.schema_version = static_cast<int>(version);
 
   std::vector<Diagnostic> errors;

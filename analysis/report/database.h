@@ -17,12 +17,13 @@
 #include <vector>
 
 #include "engine/common/result.h"
+#include "engine/common/schema_version.h"
 
 namespace shc::report {
 
 /// The one `PRAGMA user_version` of schemas/results.sql this build reads (a test checks that it
 /// equals the file's).
-inline constexpr int kSupportedSchemaVersion = 1;
+inline constexpr int kSupportedSchemaVersion = kResultsSchemaVersion;
 /// `PRAGMA application_id` of an shc results database ("SHC1").
 inline constexpr std::int32_t kResultsApplicationId = 0x53484331;
 

@@ -18,6 +18,7 @@
 #include "engine/campaign/results_schema.h"
 #include "engine/common/check.h"
 #include "engine/common/hash.h"
+#include "engine/common/schema_version.h"
 
 namespace shc::campaign {
 namespace {
@@ -449,16 +450,8 @@ Result<std::unique_ptr<SqliteStore>> SqliteStore::Open(const std::string& path, 
   }
   std::int64_t version = 0;
   if (!QueryInt(db, "PRAGMA user_version", &version, &error)) return Errors(path, "cannot read the schema version: " + error);
-  if (version > kSchemaVersion) {
-    return Errors(path, "schema version " + std::to_string(version) + " is newer than this shc reads (" +
-                            std::to_string(kSchemaVersion) + "); use the shc that wrote it or a newer one",
-                  "user_version");
-  }
-  if (version != kSchemaVersion) {
-    return Errors(path, "unknown schema version " + std::to_string(version) + " (this shc reads version " +
-                            std::to_string(kSchemaVersion) + ")",
-                  "user_version");
-  }
+  const std::string version_problem = SchemaVersionProblem(version, path);
+  if (!version_problem.empty()) return Errors(path, version_problem, "user_version");
   if (!options.read_only) {
     error = Exec(db, "PRAGMA journal_mode = WAL");
     if (error.empty()) error = Exec(db, options.synchronous_full ? "PRAGMA synchronous = FULL" : "PRAGMA synchronous = NORMAL");

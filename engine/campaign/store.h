@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "engine/common/result.h"
+#include "engine/common/schema_version.h"
 #include "engine/control/controller_library.h"
 #include "engine/shc/flight_record.h"
 
@@ -27,8 +28,9 @@ struct sqlite3_stmt;
 
 namespace shc::campaign {
 
-/// Schema version written to `PRAGMA user_version`; the only version this build reads.
-inline constexpr int kSchemaVersion = 1;
+/// Schema version written to `PRAGMA user_version`; the only version this build reads
+/// (common/schema_version.h has the rule and the migrations).
+inline constexpr int kSchemaVersion = kResultsSchemaVersion;
 /// `PRAGMA application_id` of an shc results database ("SHC1").
 inline constexpr std::int32_t kApplicationId = 0x53484331;
 
