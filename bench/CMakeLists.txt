@@ -14,7 +14,7 @@ shc_add_bench(flight_bench shc::shc)
 # Report benchmark (plain timed program, no Google Benchmark harness: one run of a multi-second job).
 if(TARGET shc::report AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/report_bench.cc)
   add_executable(shc_report_bench report_bench.cc)
-  target_link_libraries(shc_report_bench PRIVATE shc::report SQLite::SQLite3)
+  target_link_libraries(shc_report_bench PRIVATE shc::report shc::campaign SQLite::SQLite3)
   target_include_directories(shc_report_bench PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(shc_report_bench PRIVATE SHC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   shc_target_defaults(shc_report_bench)

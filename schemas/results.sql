@@ -1,9 +1,13 @@
 -- shc results database, schema version 1 (DESIGN §6; campaign-metrics.md §1).
 --
--- This file is the single source of the schema: CMake embeds it verbatim into the shc binary
+-- This file is the DDL of the schema: CMake embeds it verbatim into the shc binary
 -- (engine/campaign/results_schema.h.in), and engine/campaign/store.cc applies exactly this text,
--- in one transaction, to every new database. Change it only together with kSchemaVersion in
--- engine/campaign/store.h; shc refuses a database whose user_version it does not know.
+-- in one transaction, to every new database. The columns of `flight` are the fields of
+-- FlightRecord::Visit (engine/shc/flight_record.h), in its order, with its types and nullability;
+-- tests/campaign/record_fields_test.cc checks that they agree. Every change raises user_version
+-- (kResultsSchemaVersion, engine/common/schema_version.h) and adds
+-- schemas/migrations/<old>_to_<new>.sql; shc refuses a database of another version, and says how
+-- to migrate an older one (CONTRIBUTING.md, "Adding a record field").
 --
 -- Identification. `application_id` marks the file as an shc results database (0x53484331, "SHC1");
 -- `user_version` is the schema version. A file without the application id is "not an shc database".

@@ -3,6 +3,7 @@ shc_add_library(campaign
     dispersion.cc
     design.cc
     store.cc
+    flight_row.cc
     batch_writer.cc
     spec.cc
     runner.cc

@@ -151,66 +151,38 @@ class Reader {
   std::size_t pos_ = 0;
 };
 
-// One list of the fields (RecordFields, TraceFields), used both ways, so that writer and reader
-// cannot drift apart.
+// The record's fields are FlightRecord::Visit's, the trace row's are TraceFields; each list is
+// used both ways, so that writer and reader cannot drift apart. A record field is written as its
+// value (an optional as a presence byte and the value, a string as its length and bytes, the
+// outcome as its int), in Visit order.
 struct Out {
   Writer w;
   template <class T>
-  void Num(const T& v) { w.Put<T>(v); }
-  void Str(const std::string& s) { w.PutString(s); }
+  void Field(const char*, const T* v, const FieldInfo&) { Put(*v); }
   template <class T>
-  void Opt(const std::optional<T>& v) { w.PutOptional<T>(v); }
-  void Outcome(const FlightOutcome& o) { w.Put<int>(static_cast<int>(o)); }
+  void Put(const T& v) { w.Put<T>(v); }
+  void Put(const std::string& s) { w.PutString(s); }
+  void Put(const FlightOutcome& o) { w.Put<int>(static_cast<int>(o)); }
+  template <class T>
+  void Put(const std::optional<T>& v) { w.PutOptional<T>(v); }
+  template <class T>
+  void Num(const T& v) { w.Put<T>(v); }
   void Count(std::size_t n) { w.Put<std::uint64_t>(n); }
 };
 struct In {
   Reader r;
   template <class T>
-  void Num(T& v) { v = r.Get<T>(); }
-  void Str(std::string& s) { s = r.GetString(); }
+  void Field(const char*, T* v, const FieldInfo&) { Get(v); }
   template <class T>
-  void Opt(std::optional<T>& v) { v = r.GetOptional<T>(); }
-  void Outcome(FlightOutcome& o) { o = static_cast<FlightOutcome>(r.Get<int>()); }
+  void Get(T* v) { *v = r.Get<T>(); }
+  void Get(std::string* s) { *s = r.GetString(); }
+  void Get(FlightOutcome* o) { *o = static_cast<FlightOutcome>(r.Get<int>()); }
+  template <class T>
+  void Get(std::optional<T>* v) { *v = r.GetOptional<T>(); }
+  template <class T>
+  void Num(T& v) { v = r.Get<T>(); }
   std::size_t Count(std::size_t) { return static_cast<std::size_t>(r.Get<std::uint64_t>()); }
 };
-
-template <class Io>
-void RecordFields(Io& io, auto& r) {
-  io.Num(r.flight_index);
-  io.Str(r.arm);
-  io.Num(r.seed);
-  io.Str(r.parameters_json);
-  io.Num(r.fault_actuator);
-  io.Str(r.fault_kind);
-  io.Opt(r.t_fault);
-  io.Opt(r.fault_lambda);
-  io.Opt(r.fault_bias);
-  io.Outcome(r.outcome);
-  io.Str(r.message);
-  io.Num(r.flight_time_s);
-  io.Num(r.detected);
-  io.Opt(r.t_alarm);
-  io.Opt(r.t_detect);
-  io.Opt(r.detection_delay_s);
-  io.Num(r.false_alarm);
-  io.Num(r.false_alarm_count);
-  io.Opt(r.wssr_max_pre_onset);
-  io.Opt(r.wssr_max_post_onset);
-  io.Num(r.isolated_actuator);
-  io.Opt(r.t_isolate);
-  io.Opt(r.lambda_hat);
-  io.Opt(r.bias_hat);
-  io.Num(r.replanned);
-  io.Num(r.replans);
-  io.Opt(r.in_safety_region_at_detection);
-  io.Opt(r.reference_reachable);
-  io.Opt(r.min_clearance_m);
-  io.Opt(r.max_tracking_error_m);
-  io.Opt(r.final_position_error_m);
-  io.Num(r.time_saturated_s);
-  io.Num(r.synthesis_ms);
-  io.Num(r.wall_ms);
-}
 
 template <class Io>
 void TraceFields(Io& io, auto& row) {
@@ -236,7 +208,7 @@ struct Worker {
 
 std::string SerializeFlightResult(const FlightResult& result) {
   Out out;
-  RecordFields(out, result.record);
+  result.record.Visit(&out);
   out.Count(result.trace.size());
   for (const TraceRow& row : result.trace) TraceFields(out, row);
   return out.w.Take();
@@ -245,7 +217,7 @@ std::string SerializeFlightResult(const FlightResult& result) {
 FlightResult DeserializeFlightResult(const std::string& bytes) {
   In in{Reader(bytes)};
   FlightResult result;
-  RecordFields(in, result.record);
+  result.record.Visit(&in);
   result.trace.resize(in.Count(0));
   for (TraceRow& row : result.trace) TraceFields(in, row);
   SHC_CHECK(in.r.AtEnd()) << "trailing bytes in a FlightResult message";

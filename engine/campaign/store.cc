@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <sqlite3.h>
 
+#include "engine/campaign/flight_row.h"
 #include "engine/campaign/results_schema.h"
 #include "engine/common/check.h"
 #include "engine/common/hash.h"
@@ -25,111 +26,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// ---- the flight columns, listed once ------------------------------------------------------------
-
-// Every column of `flight` but campaign_id, in the order of FlightValues. The two wall-clock columns
-// come last so that the content hash covers exactly the first kHashedColumns.
-constexpr std::array kFlightColumns{
-    "flight_index", "arm", "seed", "parameters_json",
-    "fault_actuator", "fault_kind", "t_fault_s", "fault_lambda", "fault_bias",
-    "outcome", "message", "flight_time_s",
-    "detected", "t_alarm_s", "t_detect_s", "detection_delay_s", "false_alarm", "false_alarm_count",
-    "wssr_max_pre_onset", "wssr_max_post_onset", "isolated_actuator", "t_isolate_s", "lambda_hat",
-    "bias_hat",
-    "replanned", "replans", "in_safety_region_at_detection", "reference_reachable",
-    "min_clearance_m", "max_tracking_error_m", "final_position_error_m", "time_saturated_s",
-    "synthesis_ms", "wall_ms"};
-constexpr std::size_t kHashedColumns = kFlightColumns.size() - 2;  // without synthesis_ms, wall_ms
-
-// One SQL value: NULL, INTEGER, REAL or TEXT.
-using Value = std::variant<std::monostate, std::int64_t, double, std::string>;
-using FlightValues = std::array<Value, kFlightColumns.size()>;
-
-// SQLite stores NaN as NULL and −0.0 as 0 (a REAL without fraction is written as an integer);
-// do the same here so that records and databases hash alike.
-Value Real(double v) {
-  if (std::isnan(v)) return Value{};
-  return Value{v == 0.0 ? 0.0 : v};
-}
-Value Real(const std::optional<double>& v) { return v ? Real(*v) : Value{}; }
-Value Integer(std::int64_t v) { return Value{v}; }
-Value Boolean(bool v) { return Value{std::int64_t{v ? 1 : 0}}; }
-Value Boolean(const std::optional<bool>& v) { return v ? Boolean(*v) : Value{}; }
-
-Value Text(const std::string& v) { return Value{v}; }
-
-FlightValues ToValues(const FlightRecord& r) {
-  std::array values{
-      Integer(r.flight_index), Text(r.arm), Integer(std::bit_cast<std::int64_t>(r.seed)),
-      Text(r.parameters_json),
-      Integer(r.fault_actuator), Text(r.fault_kind), Real(r.t_fault), Real(r.fault_lambda),
-      Real(r.fault_bias),
-      Text(FlightOutcomeName(r.outcome)), Text(r.message), Real(r.flight_time_s),
-      Boolean(r.detected), Real(r.t_alarm), Real(r.t_detect), Real(r.detection_delay_s),
-      Boolean(r.false_alarm), Integer(r.false_alarm_count),
-      Real(r.wssr_max_pre_onset), Real(r.wssr_max_post_onset), Integer(r.isolated_actuator),
-      Real(r.t_isolate), Real(r.lambda_hat), Real(r.bias_hat),
-      Boolean(r.replanned), Integer(r.replans), Boolean(r.in_safety_region_at_detection),
-      Boolean(r.reference_reachable), Real(r.min_clearance_m), Real(r.max_tracking_error_m),
-      Real(r.final_position_error_m), Real(r.time_saturated_s),
-      Real(r.synthesis_ms), Real(r.wall_ms)};
-  static_assert(values.size() == kFlightColumns.size(), "one value per column of kFlightColumns");
-  return values;
-}
-
-std::string ColumnList(const char* prefix = "") {
-  std::string out;
-  for (const char* c : kFlightColumns) out += (out.empty() ? "" : ", ") + std::string(prefix) + c;
-  return out;
-}
-
-// ---- canonical encoding for the content hash ---------------------------------------------------
-
-class RowHasher {
- public:
-  RowHasher() {
-    fnv_.Update("shc flight content hash v1\n");
-    for (std::size_t i = 0; i < kHashedColumns; ++i) {
-      fnv_.Update(kFlightColumns[i]);
-      fnv_.Update("\n");
-    }
-  }
-  void Null() { fnv_.Update("N"); }
-  void Integer(std::int64_t v) {
-    fnv_.Update("I");
-    Word(std::bit_cast<std::uint64_t>(v));
-  }
-  void Real(double v) {
-    fnv_.Update("R");
-    Word(std::bit_cast<std::uint64_t>(v));
-  }
-  void Text(std::string_view s) {
-    fnv_.Update("T");
-    Word(s.size());
-    fnv_.Update(s);
-  }
-  void Blob(std::string_view s) {
-    fnv_.Update("B");
-    Word(s.size());
-    fnv_.Update(s);
-  }
-  void EndRow() { ++rows_; }
-  std::string Finish() {
-    fnv_.Update("E");
-    Word(rows_);
-    return Hex64(fnv_.digest());
-  }
-
- private:
-  // Little-endian, whatever the host.
-  void Word(std::uint64_t v) {
-    char bytes[8];
-    for (int i = 0; i < 8; ++i) bytes[i] = static_cast<char>((v >> (8 * i)) & 0xffU);
-    fnv_.Update(std::string_view(bytes, 8));
-  }
-  Fnv1a64 fnv_;
-  std::uint64_t rows_ = 0;
-};
+// The flight columns, the row codec and the hash encoding are FlightRecord::Visit's (flight_row.h).
 
 // ---- small sqlite helpers -----------------------------------------------------------------------
 
@@ -194,64 +91,6 @@ std::string ColumnText(sqlite3_stmt* s, int i) {
                                                        static_cast<std::size_t>(sqlite3_column_bytes(s, i)));
 }
 
-std::optional<double> ColumnOptReal(sqlite3_stmt* s, int i) {
-  if (sqlite3_column_type(s, i) == SQLITE_NULL) return std::nullopt;
-  return sqlite3_column_double(s, i);
-}
-
-std::optional<bool> ColumnOptBool(sqlite3_stmt* s, int i) {
-  if (sqlite3_column_type(s, i) == SQLITE_NULL) return std::nullopt;
-  return sqlite3_column_int64(s, i) != 0;
-}
-
-int ColumnInt(sqlite3_stmt* s, int i) { return static_cast<int>(sqlite3_column_int64(s, i)); }
-
-// Row of "SELECT <ColumnList()>" → record; fails only for an outcome name this build does not know.
-Result<FlightRecord> RowToRecord(sqlite3_stmt* s, const std::string& file) {
-  FlightRecord r;
-  int i = 0;
-  r.flight_index = sqlite3_column_int64(s, i++);
-  r.arm = ColumnText(s, i++);
-  r.seed = std::bit_cast<std::uint64_t>(sqlite3_column_int64(s, i++));
-  r.parameters_json = ColumnText(s, i++);
-  r.fault_actuator = ColumnInt(s, i++);
-  r.fault_kind = ColumnText(s, i++);
-  r.t_fault = ColumnOptReal(s, i++);
-  r.fault_lambda = ColumnOptReal(s, i++);
-  r.fault_bias = ColumnOptReal(s, i++);
-  const std::string outcome = ColumnText(s, i++);
-  if (!FlightOutcomeFromName(outcome, &r.outcome)) {
-    return Errors(file, "unknown outcome '" + outcome + "' in flight " +
-                            std::to_string(r.flight_index) + " (" + r.arm + ")", "flight.outcome");
-  }
-  r.message = ColumnText(s, i++);
-  r.flight_time_s = sqlite3_column_double(s, i++);
-  r.detected = sqlite3_column_int64(s, i++) != 0;
-  r.t_alarm = ColumnOptReal(s, i++);
-  r.t_detect = ColumnOptReal(s, i++);
-  r.detection_delay_s = ColumnOptReal(s, i++);
-  r.false_alarm = sqlite3_column_int64(s, i++) != 0;
-  r.false_alarm_count = ColumnInt(s, i++);
-  r.wssr_max_pre_onset = ColumnOptReal(s, i++);
-  r.wssr_max_post_onset = ColumnOptReal(s, i++);
-  r.isolated_actuator = ColumnInt(s, i++);
-  r.t_isolate = ColumnOptReal(s, i++);
-  r.lambda_hat = ColumnOptReal(s, i++);
-  r.bias_hat = ColumnOptReal(s, i++);
-  r.replanned = sqlite3_column_int64(s, i++) != 0;
-  r.replans = ColumnInt(s, i++);
-  r.in_safety_region_at_detection = ColumnOptBool(s, i++);
-  r.reference_reachable = ColumnOptBool(s, i++);
-  r.min_clearance_m = ColumnOptReal(s, i++);
-  r.max_tracking_error_m = ColumnOptReal(s, i++);
-  r.final_position_error_m = ColumnOptReal(s, i++);
-  r.time_saturated_s = sqlite3_column_double(s, i++);
-  r.synthesis_ms = sqlite3_column_double(s, i++);
-  r.wall_ms = sqlite3_column_double(s, i++);
-  SHC_CHECK(i == static_cast<int>(kFlightColumns.size())) << "RowToRecord reads " << i << " columns";
-  return r;
-}
-
 std::string NowUtc() {
   const std::time_t now = std::time(nullptr);
   std::tm utc{};
@@ -305,14 +144,13 @@ std::string CreateSchema(sqlite3* db, const CampaignInfo& c) {
 }
 
 Result<std::string> HashDatabase(sqlite3* db, const std::string& file) {
-  std::string columns;
-  for (std::size_t i = 0; i < kHashedColumns; ++i) columns += (i == 0 ? "" : ", ") + std::string(kFlightColumns[i]);
-  Statement s(db, "SELECT " + columns + " FROM flight ORDER BY flight_index, arm");
+  Statement s(db, "SELECT " + FlightColumnList(/*hashed_only=*/true) + " FROM flight ORDER BY flight_index, arm");
   if (!s.ok()) return Errors(file, s.error());
-  RowHasher hasher;
+  const int columns = sqlite3_column_count(s.get());
+  ContentHasher hasher;
   int rc;
   while ((rc = s.Step()) == SQLITE_ROW) {
-    for (int i = 0; i < static_cast<int>(kHashedColumns); ++i) {
+    for (int i = 0; i < columns; ++i) {
       switch (sqlite3_column_type(s.get(), i)) {
         case SQLITE_NULL: hasher.Null(); break;
         case SQLITE_INTEGER: hasher.Integer(sqlite3_column_int64(s.get(), i)); break;
@@ -508,9 +346,7 @@ Status SqliteStore::LoadCampaign() {
 }
 
 Status SqliteStore::Prepare() {
-  std::string placeholders = "?1";
-  for (std::size_t i = 1; i <= kFlightColumns.size(); ++i) placeholders += ", ?" + std::to_string(i + 1);
-  const std::string sql = "INSERT INTO flight (campaign_id, " + ColumnList() + ") VALUES (" + placeholders + ")";
+  const std::string sql = FlightInsertSql();
   if (sqlite3_prepare_v3(db_, sql.c_str(), -1, SQLITE_PREPARE_PERSISTENT, &insert_, nullptr) != SQLITE_OK) {
     return std::vector<Diagnostic>{Error(std::string("cannot prepare the flight insert: ") + sqlite3_errmsg(db_))};
   }
@@ -520,30 +356,20 @@ Status SqliteStore::Prepare() {
 Status SqliteStore::Write(const FlightRecord& record) {
   SHC_CHECK(!options_.read_only) << "Write on a read-only store " << path_;
   const std::string row = "flight " + std::to_string(record.flight_index) + " (" + record.arm + ")";
-  for (const auto& [name, v] : {std::pair{"flight_time_s", record.flight_time_s},
-                                std::pair{"time_saturated_s", record.time_saturated_s},
-                                std::pair{"synthesis_ms", record.synthesis_ms},
-                                std::pair{"wall_ms", record.wall_ms}}) {
-    if (std::isnan(v)) return std::vector<Diagnostic>{Diagnostic{path_, 0, 0, std::string("flight.") + name, row + ": is NaN"}};
+  // A NaN is stored as NULL (flight_row.h), which a NOT NULL column refuses: say which and why.
+  const std::vector<SqlValue> values = FlightRowValues(record);
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (FlightColumns()[i].not_null && std::holds_alternative<std::monostate>(values[i])) {
+      return std::vector<Diagnostic>{Diagnostic{path_, 0, 0, "flight." + FlightColumns()[i].name, row + ": is NaN"}};
+    }
   }
   if (!in_transaction_) {
     const std::string error = Exec(db_, "BEGIN IMMEDIATE");
     if (!error.empty()) return std::vector<Diagnostic>{Error("cannot begin a batch: " + error)};
     in_transaction_ = true;
   }
-  const FlightValues values = ToValues(record);
   sqlite3_bind_int64(insert_, 1, campaign_id_);
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    const int index = static_cast<int>(i) + 2;
-    const Value& v = values[i];
-    if (std::holds_alternative<std::monostate>(v)) sqlite3_bind_null(insert_, index);
-    else if (const auto* n = std::get_if<std::int64_t>(&v)) sqlite3_bind_int64(insert_, index, *n);
-    else if (const auto* d = std::get_if<double>(&v)) sqlite3_bind_double(insert_, index, *d);
-    else {
-      const std::string& t = std::get<std::string>(v);
-      sqlite3_bind_text(insert_, index, t.data(), static_cast<int>(t.size()), SQLITE_STATIC);
-    }
-  }
+  BindFlightRow(insert_, 2, values);
   const int rc = sqlite3_step(insert_);
   const int extended = sqlite3_extended_errcode(db_);
   const std::string message = sqlite3_errmsg(db_);
@@ -576,12 +402,12 @@ Result<std::set<FlightKey>> SqliteStore::CommittedFlights() {
 }
 
 Result<std::vector<FlightRecord>> SqliteStore::ReadFlights() {
-  Statement s(db_, "SELECT " + ColumnList() + " FROM flight ORDER BY flight_index, arm");
+  Statement s(db_, "SELECT " + FlightColumnList() + " FROM flight ORDER BY flight_index, arm");
   if (!s.ok()) return std::vector<Diagnostic>{Error(s.error())};
   std::vector<FlightRecord> out;
   int rc;
   while ((rc = s.Step()) == SQLITE_ROW) {
-    Result<FlightRecord> r = RowToRecord(s.get(), path_);
+    Result<FlightRecord> r = ReadFlightRow(s.get(), path_);
     if (!r.ok()) return r.errors();
     out.push_back(std::move(r).value());
   }
@@ -590,14 +416,14 @@ Result<std::vector<FlightRecord>> SqliteStore::ReadFlights() {
 }
 
 Result<std::optional<FlightRecord>> SqliteStore::ReadFlight(std::int64_t flight_index, const std::string& arm) {
-  Statement s(db_, "SELECT " + ColumnList() + " FROM flight WHERE flight_index = ?1 AND arm = ?2");
+  Statement s(db_, "SELECT " + FlightColumnList() + " FROM flight WHERE flight_index = ?1 AND arm = ?2");
   if (!s.ok()) return std::vector<Diagnostic>{Error(s.error())};
   sqlite3_bind_int64(s.get(), 1, flight_index);
   sqlite3_bind_text(s.get(), 2, arm.c_str(), -1, SQLITE_TRANSIENT);
   const int rc = s.Step();
   if (rc == SQLITE_DONE) return std::optional<FlightRecord>{};
   if (rc != SQLITE_ROW) return std::vector<Diagnostic>{Error(s.error())};
-  Result<FlightRecord> r = RowToRecord(s.get(), path_);
+  Result<FlightRecord> r = ReadFlightRow(s.get(), path_);
   if (!r.ok()) return r.errors();
   return std::optional<FlightRecord>(std::move(r).value());
 }
@@ -618,15 +444,12 @@ std::string ContentHashOfRecords(std::vector<FlightRecord> records) {
   std::sort(records.begin(), records.end(), [](const FlightRecord& a, const FlightRecord& b) {
     return FlightKey{a.flight_index, a.arm} < FlightKey{b.flight_index, b.arm};
   });
-  RowHasher hasher;
+  ContentHasher hasher;
+  const std::vector<FlightColumn>& columns = FlightColumns();
   for (const FlightRecord& r : records) {
-    const FlightValues values = ToValues(r);
-    for (std::size_t i = 0; i < kHashedColumns; ++i) {
-      const Value& v = values[i];
-      if (std::holds_alternative<std::monostate>(v)) hasher.Null();
-      else if (const auto* n = std::get_if<std::int64_t>(&v)) hasher.Integer(*n);
-      else if (const auto* d = std::get_if<double>(&v)) hasher.Real(*d);
-      else hasher.Text(std::get<std::string>(v));
+    const std::vector<SqlValue> values = FlightRowValues(r);
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      if (columns[i].hashed) hasher.Value(values[i]);
     }
     hasher.EndRow();
   }
@@ -679,8 +502,8 @@ std::string MergeOne(sqlite3* db, std::int64_t campaign_id, int file_no,
     }
   }
   if (error.empty() && copy) {
-    Statement flights(db, "INSERT INTO main.flight (campaign_id, " + ColumnList() + ") SELECT ?1, " +
-                              ColumnList() + " FROM src.flight");
+    Statement flights(db, "INSERT INTO main.flight (campaign_id, " + FlightColumnList() + ") SELECT ?1, " +
+                              FlightColumnList() + " FROM src.flight");
     if (!flights.ok()) error = flights.error();
     else {
       sqlite3_bind_int64(flights.get(), 1, campaign_id);

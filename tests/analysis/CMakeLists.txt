@@ -3,7 +3,7 @@ shc_add_test(analysis_quantiles_test SOURCES quantiles_test.cc DEPS shc::stats L
 shc_add_test(analysis_paired_test SOURCES paired_test.cc DEPS shc::stats LABELS unit)
 shc_add_test(analysis_curves_test SOURCES curves_test.cc DEPS shc::stats LABELS unit)
 shc_add_test(analysis_rate_test SOURCES rate_test.cc DEPS shc::stats LABELS unit)
-shc_add_test(analysis_report_test SOURCES report_test.cc DEPS shc::report SQLite::SQLite3 shc_test_support LABELS unit)
+shc_add_test(analysis_report_test SOURCES report_test.cc DEPS shc::report shc::campaign SQLite::SQLite3 shc_test_support LABELS unit)
 if(EXISTS ${PROJECT_SOURCE_DIR}/engine/campaign/store.h)  # the engine's store (being finished separately)
   shc_add_test(analysis_report_store_test SOURCES report_store_test.cc DEPS shc::report shc::campaign SQLite::SQLite3 shc_test_support LABELS unit)
 endif()

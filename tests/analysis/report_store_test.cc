@@ -13,32 +13,6 @@
 namespace shc::report {
 namespace {
 
-FlightRecord ToRecord(const test::TestFlight& f) {
-  FlightRecord r;
-  r.flight_index = f.flight_index;
-  r.arm = f.arm;
-  r.seed = static_cast<std::uint64_t>(f.flight_index) * 7919u + 1u;
-  r.fault_actuator = f.fault_actuator;
-  r.fault_kind = f.fault_kind;
-  r.t_fault = f.t_fault_s;
-  r.fault_lambda = f.fault_lambda;
-  r.fault_bias = f.fault_bias;
-  FlightOutcomeFromName(f.outcome, &r.outcome);
-  r.flight_time_s = f.flight_time_s;
-  r.detected = f.detected;
-  r.detection_delay_s = f.detection_delay_s;
-  if (f.detected && f.t_fault_s && f.detection_delay_s) r.t_detect = *f.t_fault_s + *f.detection_delay_s;
-  r.t_alarm = r.t_detect;
-  r.false_alarm = f.false_alarm;
-  r.false_alarm_count = f.false_alarm_count;
-  r.wssr_max_pre_onset = f.wssr_max_pre_onset;
-  r.wssr_max_post_onset = f.wssr_max_post_onset;
-  r.isolated_actuator = f.isolated_actuator;
-  r.lambda_hat = f.lambda_hat;
-  r.bias_hat = f.bias_hat;
-  return r;
-}
-
 TEST(ReportOnSqliteStore, CountsEqualTheWrittenRecords) {
   const std::string path = (std::filesystem::temp_directory_path() /
                             ("shc_report_store_" + std::to_string(::getpid()) + ".sqlite")).string();
@@ -58,8 +32,8 @@ TEST(ReportOnSqliteStore, CountsEqualTheWrittenRecords) {
     ASSERT_TRUE(store.ok()) << FormatDiagnostics(store.errors());
     for (const char* arm : {"shc", "no_ftc"}) {
       for (int i = 0; i < 300; ++i) {
-        const test::TestFlight f = test::SyntheticFlight(i, arm);
-        ASSERT_TRUE(store.value()->Write(ToRecord(f)).ok());
+        const FlightRecord f = test::SyntheticFlight(i, arm);
+        ASSERT_TRUE(store.value()->Write(f).ok());
         if (std::string(arm) != "shc") continue;
         if (f.fault_actuator >= 0) {
           ++faulty;
@@ -68,7 +42,7 @@ TEST(ReportOnSqliteStore, CountsEqualTheWrittenRecords) {
           ++fault_free;
           fault_free_alarms += f.false_alarm ? 1 : 0;
         }
-        safe_shc += f.outcome == "reached_goal" ? 1 : 0;
+        safe_shc += f.outcome == FlightOutcome::kReachedGoal ? 1 : 0;
       }
     }
     ASSERT_TRUE(store.value()->Commit().ok());

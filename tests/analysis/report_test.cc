@@ -151,20 +151,17 @@ TEST(Report, PublishedIntervalValues) {
   {
     TestDatabase db(path, SHC_SOURCE_DIR);
     for (int i = 0; i < 1000; ++i) {
-      TestFlight f;
-      f.flight_index = i;
+      FlightRecord f = TestFlight(i);
       f.fault_actuator = i % 4;
       f.fault_kind = "abrupt";
-      f.t_fault_s = 5.0;
+      f.t_fault = 5.0;
       f.fault_lambda = 0.5;
       f.detected = i < 950;
       if (f.detected) f.detection_delay_s = 0.1;
       db.Add(f);
     }
     for (int i = 1000; i < 1299; ++i) {
-      TestFlight f;
-      f.flight_index = i;
-      db.Add(f);
+      db.Add(TestFlight(i));
     }
   }
   const json report = Build(path);
@@ -190,11 +187,11 @@ TEST(Report, NoFaultFreeFlightsMeansFalseAlarmNotMeasured) {
   {
     TestDatabase db(path, SHC_SOURCE_DIR);
     for (int i = 0; i < 50; ++i) {
-      TestFlight f = SyntheticFlight(i, "shc");
+      FlightRecord f = SyntheticFlight(i, "shc");
       if (f.fault_actuator < 0) {
         f.fault_actuator = 1;
         f.fault_kind = "abrupt";
-        f.t_fault_s = 4.0;
+        f.t_fault = 4.0;
         f.fault_lambda = 0.3;
         f.false_alarm = false;
         f.false_alarm_count = 0;
@@ -388,10 +385,10 @@ TEST(Gates, NotMeasuredFails) {
   const std::string path = TempPath("gates_nm.sqlite");
   {
     TestDatabase db(path, SHC_SOURCE_DIR);
-    TestFlight f = SyntheticFlight(1, "shc");
+    FlightRecord f = SyntheticFlight(1, "shc");
     f.fault_actuator = 0;
     f.fault_kind = "abrupt";
-    f.t_fault_s = 3.0;
+    f.t_fault = 3.0;
     f.fault_lambda = 0.5;
     db.Add(f);
   }

@@ -9,10 +9,12 @@
 #include <functional>
 #include <limits>
 #include <random>
+#include <set>
 #include <sstream>
 
 #include <gtest/gtest.h>
 
+#include "engine/campaign/flight_row.h"
 #include "tests/campaign/store_test_support.h"
 #include "tests/support/run_command.h"
 
@@ -138,7 +140,11 @@ TEST(StoreRoundTripTest, EveryFieldWithNullsAndValues) {
   Result<std::vector<FlightRecord>> back = store.value()->ReadFlights();
   ASSERT_TRUE(back.ok()) << Joined(back.errors());
   ASSERT_EQ(back.value().size(), records.size());
+  // SQLite writes −0.0 as 0 (flight_row.h): what reads back, bit for bit, is +0.0.
+  FlightRecord stored_extreme = extreme;
+  stored_extreme.lambda_hat = 0.0;
   std::vector<FlightRecord> sorted = records;
+  sorted.back() = stored_extreme;
   std::sort(sorted.begin(), sorted.end(), [](const FlightRecord& a, const FlightRecord& b) {
     return FlightKey{a.flight_index, a.arm} < FlightKey{b.flight_index, b.arm};
   });
@@ -149,7 +155,7 @@ TEST(StoreRoundTripTest, EveryFieldWithNullsAndValues) {
 
   Result<std::optional<FlightRecord>> one = store.value()->ReadFlight(31, "shc");
   ASSERT_TRUE(one.ok() && one.value().has_value());
-  test::ExpectSameRecord(*one.value(), extreme);
+  test::ExpectSameRecord(*one.value(), stored_extreme);
   Result<std::optional<FlightRecord>> none = store.value()->ReadFlight(31, "no_ftc");
   ASSERT_TRUE(none.ok());
   EXPECT_FALSE(none.value().has_value());
@@ -279,52 +285,25 @@ TEST(ContentHashTest, InvariantToOrderBatchSizeAndWallClock) {
 TEST(ContentHashTest, SensitiveToEveryResultField) {
   const std::vector<FlightRecord> records = MakeRecords(10);
   const std::string base = ContentHashOfRecords(records);
-  // Flight 6 is faulty and detected, so every optional holds a value to perturb.
-  const std::vector<std::pair<const char*, std::function<void(FlightRecord&)>>> changes = {
-      {"flight_index", [](FlightRecord& r) { r.flight_index = 100; }},
-      {"arm", [](FlightRecord& r) { r.arm = "no_ftc"; }},
-      {"seed", [](FlightRecord& r) { r.seed ^= 1; }},
-      {"parameters_json", [](FlightRecord& r) { r.parameters_json = "{}"; }},
-      {"fault_actuator", [](FlightRecord& r) { r.fault_actuator = 3 - r.fault_actuator; }},
-      {"fault_kind", [](FlightRecord& r) { r.fault_kind = "incipient"; }},
-      {"t_fault", [](FlightRecord& r) { r.t_fault = std::nextafter(*r.t_fault, 1e9); }},
-      {"fault_lambda", [](FlightRecord& r) { r.fault_lambda.reset(); }},
-      {"fault_bias", [](FlightRecord& r) { r.fault_bias = 0.0; }},
-      {"outcome", [](FlightRecord& r) { r.outcome = FlightOutcome::kTimeout; }},
-      {"message", [](FlightRecord& r) { r.message = "x"; }},
-      {"flight_time_s", [](FlightRecord& r) { r.flight_time_s += 1e-12; }},
-      {"detected", [](FlightRecord& r) { r.detected = !r.detected; }},
-      {"t_alarm", [](FlightRecord& r) { r.t_alarm.reset(); }},
-      {"t_detect", [](FlightRecord& r) { *r.t_detect += 1.0; }},
-      {"detection_delay_s", [](FlightRecord& r) { r.detection_delay_s = 0.0; }},
-      {"false_alarm", [](FlightRecord& r) { r.false_alarm = !r.false_alarm; }},
-      {"false_alarm_count", [](FlightRecord& r) { r.false_alarm_count += 1; }},
-      {"wssr_max_pre_onset", [](FlightRecord& r) { *r.wssr_max_pre_onset *= 2.0; }},
-      {"wssr_max_post_onset", [](FlightRecord& r) { r.wssr_max_post_onset.reset(); }},
-      {"isolated_actuator", [](FlightRecord& r) { r.isolated_actuator = -1; }},
-      {"t_isolate", [](FlightRecord& r) { *r.t_isolate += 1.0; }},
-      {"lambda_hat", [](FlightRecord& r) { *r.lambda_hat = -*r.lambda_hat; }},
-      {"bias_hat", [](FlightRecord& r) { r.bias_hat = 1.0; }},
-      {"replanned", [](FlightRecord& r) { r.replanned = !r.replanned; }},
-      {"replans", [](FlightRecord& r) { r.replans = 7; }},
-      {"in_safety_region_at_detection", [](FlightRecord& r) { r.in_safety_region_at_detection.reset(); }},
-      {"reference_reachable", [](FlightRecord& r) { r.reference_reachable = !*r.reference_reachable; }},
-      {"min_clearance_m", [](FlightRecord& r) { *r.min_clearance_m += 1.0; }},
-      {"max_tracking_error_m", [](FlightRecord& r) { r.max_tracking_error_m = 0.0; }},
-      {"final_position_error_m", [](FlightRecord& r) { r.final_position_error_m.reset(); }},
-      {"time_saturated_s", [](FlightRecord& r) { r.time_saturated_s = 0.5; }},
-  };
-  EXPECT_EQ(changes.size(), 32u) << "one change per hashed column";
+  // Each hashed field of flight 6 alone takes another value (EveryFieldSet's, or the default where
+  // that is flight 6's): every change gives its own hash. The list is FlightRecord::Visit's.
+  const std::vector<FlightColumn>& columns = FlightColumns();
   std::set<std::string> seen = {base};
-  for (const auto& [name, change] : changes) {
+  std::size_t hashed = 0;
+  for (std::size_t k = 0; k < columns.size(); ++k) {
+    if (!columns[k].hashed) continue;
+    ++hashed;
     std::vector<FlightRecord> changed = records;
-    ASSERT_TRUE(changed[6].t_detect.has_value());
-    change(changed[6]);
+    for (const FlightRecord& from : {shc::test::EveryFieldSet(), FlightRecord{}}) {
+      if (shc::test::DifferentFields(changed[6], records[6]).empty()) shc::test::CopyField(from, k, &changed[6]);
+    }
+    ASSERT_EQ(shc::test::DifferentFields(changed[6], records[6]), std::vector<std::string>{columns[k].name});
     const std::string h = ContentHashOfRecords(changed);
-    EXPECT_NE(h, base) << name;
+    EXPECT_NE(h, base) << columns[k].name;
     seen.insert(h);
   }
-  EXPECT_EQ(seen.size(), changes.size() + 1) << "every change gives its own hash";
+  EXPECT_EQ(hashed, 32u) << "the 32 hashed columns of schema version 1";
+  EXPECT_EQ(seen.size(), hashed + 1) << "every change gives its own hash";
 
   // NULL is not 0, and a missing row is not an empty one.
   std::vector<FlightRecord> zero = records;

@@ -12,6 +12,7 @@
 
 #include "engine/campaign/store.h"
 #include "engine/shc/flight_record.h"
+#include "tests/support/record_fields.h"
 
 namespace shc::campaign::test {
 
@@ -86,24 +87,8 @@ inline std::vector<FlightRecord> MakeRecords(std::int64_t count, const std::vect
   return out;
 }
 
-/// Every field equal (doubles bit for bit; NaN never occurs in these records).
-inline void ExpectSameRecord(const FlightRecord& a, const FlightRecord& b) {
-#define SHC_EXPECT_FIELD(f) EXPECT_EQ(a.f, b.f) << #f << " of flight " << a.flight_index << " " << a.arm
-  SHC_EXPECT_FIELD(flight_index); SHC_EXPECT_FIELD(arm); SHC_EXPECT_FIELD(seed);
-  SHC_EXPECT_FIELD(parameters_json); SHC_EXPECT_FIELD(fault_actuator); SHC_EXPECT_FIELD(fault_kind);
-  SHC_EXPECT_FIELD(t_fault); SHC_EXPECT_FIELD(fault_lambda); SHC_EXPECT_FIELD(fault_bias);
-  SHC_EXPECT_FIELD(outcome); SHC_EXPECT_FIELD(message); SHC_EXPECT_FIELD(flight_time_s);
-  SHC_EXPECT_FIELD(detected); SHC_EXPECT_FIELD(t_alarm); SHC_EXPECT_FIELD(t_detect);
-  SHC_EXPECT_FIELD(detection_delay_s); SHC_EXPECT_FIELD(false_alarm); SHC_EXPECT_FIELD(false_alarm_count);
-  SHC_EXPECT_FIELD(wssr_max_pre_onset); SHC_EXPECT_FIELD(wssr_max_post_onset);
-  SHC_EXPECT_FIELD(isolated_actuator); SHC_EXPECT_FIELD(t_isolate); SHC_EXPECT_FIELD(lambda_hat);
-  SHC_EXPECT_FIELD(bias_hat); SHC_EXPECT_FIELD(replanned); SHC_EXPECT_FIELD(replans);
-  SHC_EXPECT_FIELD(in_safety_region_at_detection); SHC_EXPECT_FIELD(reference_reachable);
-  SHC_EXPECT_FIELD(min_clearance_m); SHC_EXPECT_FIELD(max_tracking_error_m);
-  SHC_EXPECT_FIELD(final_position_error_m); SHC_EXPECT_FIELD(time_saturated_s);
-  SHC_EXPECT_FIELD(synthesis_ms); SHC_EXPECT_FIELD(wall_ms);
-#undef SHC_EXPECT_FIELD
-}
+/// Every field equal, doubles bit for bit (so −0.0 is not 0.0; NaN never occurs in these records).
+inline void ExpectSameRecord(const FlightRecord& a, const FlightRecord& b) { shc::test::ExpectSameFields(a, b); }
 
 /// Runs one SQL statement on a raw connection (test set-up and inspection); "" on success.
 inline std::string RawExec(const std::string& path, const std::string& sql) {

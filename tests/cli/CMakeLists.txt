@@ -1,7 +1,7 @@
 shc_add_test(cli_model_test SOURCES model_cli_test.cc DEPS nlohmann_json::nlohmann_json shc_test_support LABELS cli)
 target_compile_definitions(cli_model_test PRIVATE SHC_CLI="$<TARGET_FILE:shc>")
 add_dependencies(cli_model_test shc)
-shc_add_test(cli_report_test SOURCES report_cli_test.cc DEPS nlohmann_json::nlohmann_json SQLite::SQLite3 shc_test_support LABELS cli)
+shc_add_test(cli_report_test SOURCES report_cli_test.cc DEPS nlohmann_json::nlohmann_json shc::campaign SQLite::SQLite3 shc_test_support LABELS cli)
 target_compile_definitions(cli_report_test PRIVATE SHC_CLI="$<TARGET_FILE:shc>")
 add_dependencies(cli_report_test shc)
 shc_add_test(cli_campaign_test SOURCES campaign_cli_test.cc DEPS nlohmann_json::nlohmann_json SQLite::SQLite3 shc_test_support LABELS cli TIMEOUT 300)

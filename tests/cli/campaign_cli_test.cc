@@ -460,15 +460,16 @@ TEST(CampaignCliTest, FlyPrintsTheRecordAndHonoursFaultOverride) {
       test::Run(kShc + " fly " + dir + "/spec.toml --fault left:0.6@1.5 --json --trace " + dir + "/t.csv");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
-  EXPECT_EQ(j["fault_actuator"], 0);
+  EXPECT_EQ(j["fault_actuator"], "left");
   EXPECT_EQ(j["fault_lambda"], 0.6);
-  EXPECT_EQ(j["t_fault"], 1.5);
-  EXPECT_EQ(j["parameters"]["sampled"], j["parameters"]["applied"]);
+  EXPECT_EQ(j["t_fault_s"], 1.5);
+  EXPECT_EQ(j["parameters_json"]["sampled"], j["parameters_json"]["applied"]);
+  EXPECT_EQ(j["parameters_json"]["applied"]["actuator"], j["fault_actuator"]);
   EXPECT_TRUE(std::filesystem::exists(dir + "/t.csv"));
   const test::CommandResult none = test::Run(kShc + " fly " + dir + "/spec.toml --fault none --json");
   ASSERT_EQ(none.exit_code, 0) << none.err;
-  EXPECT_EQ(nlohmann::json::parse(none.out)["fault_actuator"], -1);
-  EXPECT_TRUE(nlohmann::json::parse(none.out)["t_fault"].is_null());
+  EXPECT_EQ(nlohmann::json::parse(none.out)["fault_actuator"], "none");
+  EXPECT_TRUE(nlohmann::json::parse(none.out)["t_fault_s"].is_null());
   EXPECT_EQ(test::Run(kShc + " fly " + dir + "/spec.toml --fault left:1.6@1").exit_code, 2);
   EXPECT_EQ(test::Run(kShc + " fly " + dir + "/spec.toml --arm magic").exit_code, 2);
 }

@@ -126,15 +126,15 @@ TEST(Paper72Test, ShcReachesTheGoalAndRePlansBecauseTheReferenceIsUnreachable) {
   const nlohmann::json j = Fly("--arm shc --trace " + trace, "paper-7-2-shc.svg");
   EXPECT_EQ(j["outcome"], "reached_goal") << j.dump(2);
   EXPECT_GT(j["min_clearance_m"].get<double>(), 0.0);
-  EXPECT_EQ(j["isolated_actuator"], 0);
+  EXPECT_EQ(j["isolated_actuator"], "left");
   // With the threshold calibrated on the scene (not the hover value, which false-alarms at the
   // first reference steps), the first alarm, the detection and the isolation all follow the fault.
   EXPECT_EQ(j["false_alarm"], false) << j.dump(2);
   EXPECT_EQ(j["detected"], true) << j.dump(2);
-  ASSERT_TRUE(j["t_alarm"].is_number()) << j.dump(2);
-  EXPECT_GE(j["t_alarm"].get<double>(), kFaultTime);
-  ASSERT_TRUE(j["t_isolate"].is_number()) << j.dump(2);
-  EXPECT_GT(j["t_isolate"].get<double>(), j["t_detect"].get<double>());
+  ASSERT_TRUE(j["t_alarm_s"].is_number()) << j.dump(2);
+  EXPECT_GE(j["t_alarm_s"].get<double>(), kFaultTime);
+  ASSERT_TRUE(j["t_isolate_s"].is_number()) << j.dump(2);
+  EXPECT_GT(j["t_isolate_s"].get<double>(), j["t_detect_s"].get<double>());
   ASSERT_TRUE(j["detection_delay_s"].is_number()) << j.dump(2);
   EXPECT_LT(j["detection_delay_s"].get<double>(), kMaxDetectionDelay);
   // The evaluator (seed §6): with the post-fault design the reference being tracked is outside

@@ -1,6 +1,7 @@
 #pragma once
-// Test and benchmark helper: builds results databases with known contents by plain SQL, applying
-// schemas/results.sql verbatim (not the engine's store), plus a deterministic generator of
+// Test and benchmark helper: builds results databases with known contents on a plain SQLite
+// connection, applying schemas/results.sql verbatim (not the engine's store) and writing rows with
+// the engine's row codec (campaign/flight_row.h), plus a deterministic generator of
 // plausible synthetic flight rows (counter-based hash of the flight index; no global RNG).
 
 #include <sqlite3.h>
@@ -14,25 +15,23 @@
 #include <string>
 #include <vector>
 
+#include "engine/campaign/flight_row.h"
+#include "engine/shc/flight_record.h"
+
 namespace shc::test {
 
-/// One flight row; fields the report does not read get fixed plausible values.
-struct TestFlight {
-  std::int64_t flight_index = 0;
-  std::string arm = "shc";
-  int fault_actuator = -1;
-  std::string fault_kind = "none";
-  std::optional<double> t_fault_s, fault_lambda, fault_bias;
-  std::string outcome = "reached_goal";
-  double flight_time_s = 30.0;
-  bool detected = false;
-  std::optional<double> detection_delay_s;
-  bool false_alarm = false;
-  int false_alarm_count = 0;
-  std::optional<double> wssr_max_pre_onset, wssr_max_post_onset;
-  int isolated_actuator = -1;
-  std::optional<double> lambda_hat, bias_hat;
-};
+/// A flight row with the values the report tests start from: reached the goal after 30 s, wall 1 ms,
+/// seed index · 7919 + 1; every other field at FlightRecord's default.
+inline FlightRecord TestFlight(std::int64_t index = 0, const std::string& arm = "shc") {
+  FlightRecord f;
+  f.flight_index = index;
+  f.arm = arm;
+  f.seed = static_cast<std::uint64_t>(index) * 7919u + 1u;
+  f.outcome = FlightOutcome::kReachedGoal;
+  f.flight_time_s = 30.0;
+  f.wall_ms = 1.0;
+  return f;
+}
 
 inline std::string ReadSchemaSql(const std::string& source_dir) {
   std::ifstream in(source_dir + "/schemas/results.sql");
@@ -56,16 +55,10 @@ class TestDatabase {
          "lnn_hash, created_at, planned_flights, arms) VALUES (1, 'test', 'spec', 'spechash', 42, '0.1.0', "
          "'abc', 'modelhash', 'lnnhash', '2026-01-01T00:00:00Z', " + std::to_string(planned_flights) + ", '" +
          arms_json + "')");
-    const char* sql =
-        "INSERT INTO flight (campaign_id, flight_index, arm, seed, parameters_json, fault_actuator, fault_kind, "
-        "t_fault_s, fault_lambda, fault_bias, outcome, message, flight_time_s, detected, t_alarm_s, t_detect_s, "
-        "detection_delay_s, false_alarm, false_alarm_count, wssr_max_pre_onset, wssr_max_post_onset, "
-        "isolated_actuator, t_isolate_s, lambda_hat, bias_hat, replanned, replans, "
-        "in_safety_region_at_detection, reference_reachable, min_clearance_m, max_tracking_error_m, "
-        "final_position_error_m, time_saturated_s, synthesis_ms, wall_ms) VALUES (1, ?1, ?2, ?3, '{}', ?4, ?5, "
-        "?6, ?7, ?8, ?9, '', ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19, NULL, ?20, ?21, 0, 0, NULL, NULL, "
-        "NULL, NULL, NULL, 0.0, 0.0, 1.0)";
-    if (sqlite3_prepare_v2(db_, sql, -1, &insert_, nullptr) != SQLITE_OK) {
+    // The row codec of the engine (campaign/flight_row.h, FlightRecord::Visit), on this plain
+    // connection: the schema is the file's, the columns and values the field list's.
+    const std::string sql = campaign::FlightInsertSql();
+    if (sqlite3_prepare_v2(db_, sql.c_str(), -1, &insert_, nullptr) != SQLITE_OK) {
       throw std::runtime_error(std::string("prepare insert: ") + sqlite3_errmsg(db_));
     }
     Exec("BEGIN");
@@ -74,39 +67,12 @@ class TestDatabase {
   TestDatabase(const TestDatabase&) = delete;
   TestDatabase& operator=(const TestDatabase&) = delete;
 
-  void Add(const TestFlight& f) {
-    auto real = [&](int i, const std::optional<double>& v) {
-      if (v) {
-        sqlite3_bind_double(insert_, i, *v);
-      } else {
-        sqlite3_bind_null(insert_, i);
-      }
-    };
+  /// Adds `f` as it is (campaign id 1).
+  void Add(const FlightRecord& f) {
     sqlite3_reset(insert_);
-    sqlite3_bind_int64(insert_, 1, f.flight_index);
-    sqlite3_bind_text(insert_, 2, f.arm.c_str(), -1, SQLITE_TRANSIENT);
-    sqlite3_bind_int64(insert_, 3, f.flight_index * 7919 + 1);
-    sqlite3_bind_int(insert_, 4, f.fault_actuator);
-    sqlite3_bind_text(insert_, 5, f.fault_kind.c_str(), -1, SQLITE_TRANSIENT);
-    real(6, f.t_fault_s);
-    real(7, f.fault_lambda);
-    real(8, f.fault_bias);
-    sqlite3_bind_text(insert_, 9, f.outcome.c_str(), -1, SQLITE_TRANSIENT);
-    sqlite3_bind_double(insert_, 10, f.flight_time_s);
-    sqlite3_bind_int(insert_, 11, f.detected ? 1 : 0);
-    const std::optional<double> t_detect =
-        f.detected && f.t_fault_s && f.detection_delay_s ? std::optional<double>(*f.t_fault_s + *f.detection_delay_s)
-                                                         : std::nullopt;
-    real(12, t_detect);
-    real(13, t_detect);
-    real(14, f.detection_delay_s);
-    sqlite3_bind_int(insert_, 15, f.false_alarm ? 1 : 0);
-    sqlite3_bind_int(insert_, 16, f.false_alarm_count);
-    real(17, f.wssr_max_pre_onset);
-    real(18, f.wssr_max_post_onset);
-    sqlite3_bind_int(insert_, 19, f.isolated_actuator);
-    real(20, f.lambda_hat);
-    real(21, f.bias_hat);
+    const std::vector<campaign::SqlValue> values = campaign::FlightRowValues(f);
+    sqlite3_bind_int64(insert_, 1, 1);
+    campaign::BindFlightRow(insert_, 2, values);
     if (sqlite3_step(insert_) != SQLITE_DONE) throw std::runtime_error(std::string("insert: ") + sqlite3_errmsg(db_));
   }
 
@@ -146,29 +112,29 @@ inline double Uniform(std::uint64_t index, std::uint64_t stream) {
 /// A plausible synthetic flight: 20 % fault-free; actuator uniform; onset U(2, 12) s; λ U(0, 1);
 /// detection more likely for severe faults; 90 % correct isolation; safety falls with delay and
 /// severity, and is lower in arms other than "shc" (same fault and FDD draws in every arm).
-inline TestFlight SyntheticFlight(std::int64_t index, const std::string& arm) {
+inline FlightRecord SyntheticFlight(std::int64_t index, const std::string& arm) {
   const auto i = static_cast<std::uint64_t>(index);
-  TestFlight f;
-  f.flight_index = index;
-  f.arm = arm;
+  FlightRecord f = TestFlight(index, arm);
   const bool fault_free = Uniform(i, 1) < 0.2;
   f.wssr_max_pre_onset = 5.0 + 10.0 * Uniform(i, 2);
   if (fault_free) {
     f.false_alarm = Uniform(i, 3) < 0.01;
     f.false_alarm_count = f.false_alarm ? 1 : 0;
     if (f.false_alarm) f.wssr_max_pre_onset = 25.0 + 5.0 * Uniform(i, 4);
-    f.outcome = Uniform(i, 5) < 0.995 ? "reached_goal" : "timeout";
+    f.outcome = Uniform(i, 5) < 0.995 ? FlightOutcome::kReachedGoal : FlightOutcome::kTimeout;
     return f;
   }
   f.fault_actuator = static_cast<int>(4.0 * Uniform(i, 6));
   f.fault_kind = "abrupt";
-  f.t_fault_s = 2.0 + 10.0 * Uniform(i, 7);
+  f.t_fault = 2.0 + 10.0 * Uniform(i, 7);
   f.fault_lambda = Uniform(i, 8);
   f.fault_bias = -0.2 + 0.4 * Uniform(i, 9);
   f.wssr_max_post_onset = 10.0 + 60.0 * (1.0 - *f.fault_lambda) * Uniform(i, 10) + 15.0 * Uniform(i, 11);
   f.detected = Uniform(i, 12) < 0.99 - 0.25 * *f.fault_lambda;
   if (f.detected) {
     f.detection_delay_s = 0.04 + 2.0 * *f.fault_lambda * Uniform(i, 13) * Uniform(i, 14);
+    f.t_detect = *f.t_fault + *f.detection_delay_s;
+    f.t_alarm = f.t_detect;
     f.isolated_actuator = Uniform(i, 15) < 0.9 ? f.fault_actuator : (f.fault_actuator + 1) % 4;
     f.lambda_hat = *f.fault_lambda + 0.05 * (Uniform(i, 16) - 0.5);
     f.bias_hat = *f.fault_bias + 0.02 * (Uniform(i, 17) - 0.5);
@@ -178,9 +144,10 @@ inline TestFlight SyntheticFlight(std::int64_t index, const std::string& arm) {
   if (arm != "shc") p_safe -= 0.25;
   const double u = Uniform(i, 18);
   if (u < p_safe) {
-    f.outcome = "reached_goal";
+    f.outcome = FlightOutcome::kReachedGoal;
   } else {
-    static const char* kFailures[] = {"collision", "lost_control", "saturated_unrecovered", "timeout"};
+    static constexpr FlightOutcome kFailures[] = {FlightOutcome::kCollision, FlightOutcome::kLostControl,
+                                                  FlightOutcome::kSaturatedUnrecovered, FlightOutcome::kTimeout};
     f.outcome = kFailures[static_cast<int>(4.0 * Uniform(i, 19))];
   }
   return f;
