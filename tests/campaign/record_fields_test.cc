@@ -6,8 +6,10 @@
 #include <sqlite3.h>
 
 #include <filesystem>
+#include <limits>
 #include <set>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -201,6 +203,47 @@ TEST(RecordFieldsTest, EveryFieldSurvivesStoreLoadJsonMpiBitForBit) {
     ExpectSameFields(original, from_mpi, which + ": → MPI message → record");
 #endif
   }
+}
+
+// Sets field k to NaN if it is a (non-optional) double.
+struct SetNan {
+  std::size_t k;
+  std::size_t i = 0;
+  template <class T>
+  void Field(const char*, T* v, const FieldInfo&) {
+    if constexpr (std::is_same_v<T, double>) {
+      if (i == k) *v = std::numeric_limits<double>::quiet_NaN();
+    }
+    ++i;
+  }
+};
+
+TEST(RecordFieldsTest, StoreRefusesNanInEveryNotNullRealAndNamesTheField) {
+  const std::string dir = shc::test::FreshDirectory("record_fields_nan");
+  Result<std::unique_ptr<SqliteStore>> store = SqliteStore::Create(dir + "/a.sqlite", test::TestCampaign());
+  ASSERT_TRUE(store.ok()) << FormatDiagnostics(store.errors());
+  int refused = 0;
+  for (std::size_t k = 0; k < FlightColumns().size(); ++k) {
+    const FlightColumn& c = FlightColumns()[k];
+    if (c.sql_type != "REAL" || !c.not_null) continue;
+    FlightRecord r = EveryFieldSet();
+    SetNan nan{k};
+    r.Visit(&nan);
+    const Status w = store.value()->Write(r);
+    ASSERT_FALSE(w.ok()) << c.name;
+    EXPECT_EQ(w.errors()[0].key, "flight." + c.name);
+    EXPECT_NE(w.errors()[0].rule.find("is NaN"), std::string::npos) << w.errors()[0].rule;
+    ++refused;
+  }
+  EXPECT_EQ(refused, 4) << "flight_time_s, time_saturated_s, synthesis_ms, wall_ms";
+  // An optional double that is NaN is stored as NULL (absent), as documented.
+  FlightRecord r = EveryFieldSet();
+  r.t_fault = std::numeric_limits<double>::quiet_NaN();
+  ASSERT_TRUE(store.value()->Write(r).ok());
+  ASSERT_TRUE(store.value()->Commit().ok());
+  const Result<std::optional<FlightRecord>> back = store.value()->ReadFlight(r.flight_index, r.arm);
+  ASSERT_TRUE(back.ok() && back.value().has_value());
+  EXPECT_FALSE(back.value()->t_fault.has_value());
 }
 
 TEST(RecordFieldsTest, NonFiniteDoublesSurviveJsonAndMpi) {
