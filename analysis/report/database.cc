@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/campaign/results_schema.h"  // the text of schemas/results.sql (generated)
+#include "engine/common/results_schema.h"  // the text of schemas/results.sql (generated)
 #include "engine/io/read_only_database.h"
 
 namespace shc::report {
@@ -100,7 +100,7 @@ Result<DatabaseContents> ReadDatabase(const std::string& path) {
   // A row with NULL where schemas/results.sql requires a value (a file whose schema was edited)
   // is refused, as hash, merge and replay refuse it, instead of being read as 0.
   for (const char* table : {"campaign", "flight"}) {
-    const std::string tampered = io::NullInRequiredColumns(raw, campaign::internal::kResultsSchemaSql, table);
+    const std::string tampered = io::NullInRequiredColumns(raw, shc::internal::kResultsSchemaSql, table);
     if (!tampered.empty()) return std::vector<Diagnostic>{FileError(path, table, tampered)};
   }
 

@@ -20,7 +20,7 @@
 #include <sqlite3.h>
 
 #include "engine/campaign/flight_row.h"
-#include "engine/campaign/results_schema.h"
+#include "engine/common/results_schema.h"
 #include "engine/common/check.h"
 #include "engine/common/hash.h"
 #include "engine/common/schema_version.h"
@@ -195,7 +195,7 @@ Result<std::string> HashDatabase(sqlite3* db, const std::string& file) {
 
 }  // namespace
 
-const char* ResultsSchemaSql() { return internal::kResultsSchemaSql; }
+const char* ResultsSchemaSql() { return shc::internal::kResultsSchemaSql; }
 
 std::vector<Diagnostic> CompareCampaigns(const CampaignInfo& a, const std::string& file_a,
                                          const CampaignInfo& b, const std::string& file_b) {
