@@ -1,7 +1,7 @@
 add_library(shc_test_support INTERFACE)
 target_include_directories(shc_test_support INTERFACE ${PROJECT_SOURCE_DIR})
 target_link_libraries(shc_test_support INTERFACE Eigen3::Eigen)
-foreach(dir common model fdd fdd_io control planning shc campaign analysis cli scenario)
+foreach(dir common io model fdd fdd_io control planning shc campaign analysis cli scenario)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -7,7 +7,8 @@
 
 #include <toml++/toml.h>
 
-#include "engine/io/atomic_file.h"
+#include "engine/io/toml_reader.h"
+
 
 namespace shc::report {
 namespace {
@@ -171,14 +172,9 @@ Result<Gate> ParseGate(const std::string& text, const std::string& file, int lin
 }
 
 Result<std::vector<Gate>> ParseGateFile(const std::string& toml_text, const std::string& file) {
-  toml::table table;
-  try {
-    table = toml::parse(toml_text, file);
-  } catch (const toml::parse_error& e) {
-    return std::vector<Diagnostic>{Diagnostic{file, static_cast<int>(e.source().begin.line),
-                                              static_cast<int>(e.source().begin.column), "",
-                                              std::string("TOML syntax error: ") + std::string(e.description())}};
-  }
+  Result<toml::table> parsed = io::ParseTomlText(toml_text, file);  // size and depth limits first
+  if (!parsed.ok()) return parsed.errors();
+  const toml::table& table = parsed.value();
   std::vector<Diagnostic> errors;
   for (const auto& [k, node] : table) {
     if (k.str() != "gates") {
@@ -223,11 +219,9 @@ Result<std::vector<Gate>> ParseGateFile(const std::string& toml_text, const std:
 }
 
 Result<std::vector<Gate>> LoadGates(const std::string& path) {
-  std::string text, error;
-  if (!io::ReadFile(path, &text, &error)) {
-    return std::vector<Diagnostic>{Diagnostic{path, 0, 0, "", "cannot read the gate file"}};
-  }
-  return ParseGateFile(text, path);
+  Result<std::string> text = io::ReadTomlFile(path);  // regular file, size limit before reading
+  if (!text.ok()) return text.errors();
+  return ParseGateFile(text.value(), path);
 }
 
 namespace {

@@ -5,10 +5,8 @@
 #include <cstdio>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <set>
-#include <sstream>
 
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
@@ -35,6 +33,8 @@ constexpr std::int64_t kMaxFlights = std::int64_t{1} << 31;
 // The model is valid near hover (heli-model.md §1); scene nodes farther than this from the start
 // are a unit error (mm for m), not a mission.
 constexpr double kMaxSceneExtentM = 1000.0;
+// Shortest leg between consecutive path nodes (the smallest tolerance a scene can name).
+constexpr double kMinPathLegM = 1e-3;
 // Sensor noise scale: 0 = noiseless; 100× the published σ is far beyond any sensor of this class.
 constexpr double kMaxNoiseScale = 100.0;
 // Initial offsets beyond this put the start outside the linearisation's validity.
@@ -664,14 +664,9 @@ const char* ToString(TracePolicy policy) {
 
 Result<CampaignSpec> ParseCampaignSpec(const std::string& text, const std::string& file,
                                        const std::string& base_directory) {
-  toml::table root;
-  try {
-    root = toml::parse(text, file);
-  } catch (const toml::parse_error& e) {
-    return std::vector<Diagnostic>{{file, static_cast<int>(e.source().begin.line),
-                                    static_cast<int>(e.source().begin.column), "",
-                                    "TOML syntax error: " + std::string(e.description())}};
-  }
+  Result<toml::table> parsed = io::ParseTomlText(text, file);  // size and depth limits first
+  if (!parsed.ok()) return parsed.errors();
+  const toml::table& root = parsed.value();
   std::vector<Diagnostic> errors;
   CampaignSpec spec;
   spec.file = file;
@@ -753,18 +748,12 @@ Result<CampaignSpec> ParseCampaignSpec(const std::string& text, const std::strin
 }
 
 Result<CampaignSpec> LoadCampaignSpec(const std::string& path, const std::string& base_directory) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    return std::vector<Diagnostic>{{path, 0, 0, "", "cannot open file (does not exist or is not a regular file)"}};
-  }
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  if (!in.good() && !in.eof()) return std::vector<Diagnostic>{{path, 0, 0, "", "cannot read file"}};
+  Result<std::string> text = io::ReadTomlFile(path);  // regular file, size limit before reading
+  if (!text.ok()) return text.errors();
   const std::string base = !base_directory.empty()
                                ? base_directory
                                : std::filesystem::path(path).parent_path().string();
-  return ParseCampaignSpec(ss.str(), path, base.empty() ? "." : base);
+  return ParseCampaignSpec(text.value(), path, base.empty() ? "." : base);
 }
 
 std::string ResolvedSpecJson(const CampaignSpec& spec, int indent) { return ResolvedJson(spec).dump(indent); }

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 
 namespace shc::io {
 namespace {
@@ -173,21 +174,163 @@ void StrictTomlReader::ReportUnknownKeys() {
   }
 }
 
-Result<toml::table> ParseTomlFile(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    return std::vector<Diagnostic>{{path, 0, 0, "", "cannot open file (does not exist or is not a regular file)"}};
+namespace {
+
+bool IsDigit(char c) { return c >= '0' && c <= '9'; }
+
+// Scans TOML text for the two limits of CheckTomlLimits, skipping comments and strings.
+class LimitScanner {
+ public:
+  LimitScanner(std::string_view text, const std::string& file) : text_(text), file_(file) {}
+
+  std::optional<Diagnostic> Run() {
+    while (pos_ < text_.size()) {
+      const char c = text_[pos_];
+      if (c == '#') {
+        SkipTo('\n', false);
+        dots_ = 0;
+      } else if (c == '"' || c == '\'') {
+        SkipString(c);
+      } else {
+        if (std::optional<Diagnostic> d = Structural(c)) return d;
+        Advance();
+      }
+    }
+    return std::nullopt;
   }
+
+ private:
+  std::optional<Diagnostic> Structural(char c) {
+    if (c == '.') {
+      const bool decimal_point = pos_ > 0 && IsDigit(text_[pos_ - 1]) && pos_ + 1 < text_.size() &&
+                                 IsDigit(text_[pos_ + 1]);
+      if (!decimal_point && ++dots_ >= kMaxTomlDepth) {
+        return Fail("more than " + std::to_string(kMaxTomlDepth) + " dotted segments in one key");
+      }
+    } else if (c == '[' || c == '{') {
+      dots_ = 0;
+      if (++depth_ > kMaxTomlDepth) {
+        return Fail("more than " + std::to_string(kMaxTomlDepth) + " nested arrays or inline tables");
+      }
+    } else if (c == ']' || c == '}') {
+      dots_ = 0;
+      if (depth_ > 0) --depth_;
+    } else if (c == '=' || c == ',' || c == '\n') {
+      dots_ = 0;
+    }
+    return std::nullopt;
+  }
+
+  Diagnostic Fail(const std::string& what) const {
+    return Diagnostic{file_, line_, column_, "", "document too deep: " + what + " (a limit checked before parsing)"};
+  }
+
+  void Advance() {
+    if (text_[pos_] == '\n') {
+      ++line_;
+      column_ = 1;
+    } else {
+      ++column_;
+    }
+    ++pos_;
+  }
+
+  // Advances past the next `end` character (or to the end of the text); `escapes`: a backslash
+  // escapes the character after it.
+  void SkipTo(char end, bool escapes) {
+    while (pos_ < text_.size()) {
+      const char c = text_[pos_];
+      Advance();
+      if (escapes && c == '\\' && pos_ < text_.size()) {
+        Advance();
+      } else if (c == end) {
+        return;
+      }
+    }
+  }
+
+  void SkipString(char quote) {
+    const bool multi_line = text_.substr(pos_, 3) == std::string(3, quote);
+    const bool escapes = quote == '"';
+    if (!multi_line) {
+      Advance();
+      while (pos_ < text_.size() && text_[pos_] != quote && text_[pos_] != '\n') {
+        if (escapes && text_[pos_] == '\\' && pos_ + 1 < text_.size()) Advance();
+        Advance();
+      }
+      if (pos_ < text_.size() && text_[pos_] == quote) Advance();
+      return;
+    }
+    for (int k = 0; k < 3; ++k) Advance();
+    const std::string close(3, quote);
+    while (pos_ < text_.size() && text_.substr(pos_, 3) != close) {
+      if (escapes && text_[pos_] == '\\' && pos_ + 1 < text_.size()) Advance();
+      Advance();
+    }
+    // Up to two more quotes may belong to the string (""""" ends a string ending in "").
+    while (pos_ < text_.size() && text_[pos_] == quote) Advance();
+  }
+
+  std::string_view text_;
+  const std::string& file_;
+  std::size_t pos_ = 0;
+  int line_ = 1;
+  int column_ = 1;
+  int dots_ = 0;   // dots in the key being read
+  int depth_ = 0;  // open arrays and inline tables
+};
+
+}  // namespace
+
+std::optional<Diagnostic> CheckTomlLimits(std::string_view text, const std::string& file) {
+  if (text.size() > kMaxTomlBytes) {
+    return Diagnostic{file, 0, 0, "",
+                      "file too large: " + std::to_string(text.size()) + " bytes, at most " +
+                          std::to_string(kMaxTomlBytes) + " (a limit checked before parsing)"};
+  }
+  return LimitScanner(text, file).Run();
+}
+
+Result<toml::table> ParseTomlText(const std::string& text, const std::string& file) {
+  if (std::optional<Diagnostic> d = CheckTomlLimits(text, file)) return std::vector<Diagnostic>{*d};
   try {
-    return toml::parse_file(path);
+    return toml::parse(text, file);
   } catch (const toml::parse_error& e) {
     Diagnostic d;
-    d.file = path;
+    d.file = file;
     d.line = static_cast<int>(e.source().begin.line);
     d.column = static_cast<int>(e.source().begin.column);
     d.rule = std::string("TOML syntax error: ") + std::string(e.description());
     return std::vector<Diagnostic>{d};
   }
+}
+
+Result<std::string> ReadTomlFile(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    return std::vector<Diagnostic>{{path, 0, 0, "", "cannot open file (does not exist or is not a regular file)"}};
+  }
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec) return std::vector<Diagnostic>{{path, 0, 0, "", "cannot read file size: " + ec.message()}};
+  if (size > kMaxTomlBytes) {
+    return std::vector<Diagnostic>{{path, 0, 0, "",
+                                    "file too large: " + std::to_string(size) + " bytes, at most " +
+                                        std::to_string(kMaxTomlBytes) + " (a limit checked before parsing)"}};
+  }
+  std::ifstream in(path, std::ios::binary);
+  std::string text;
+  text.resize(static_cast<std::size_t>(size));
+  in.read(text.data(), static_cast<std::streamsize>(size));
+  if (!in || in.gcount() != static_cast<std::streamsize>(size)) {
+    return std::vector<Diagnostic>{{path, 0, 0, "", "cannot read file"}};
+  }
+  return text;
+}
+
+Result<toml::table> ParseTomlFile(const std::string& path) {
+  Result<std::string> text = ReadTomlFile(path);
+  if (!text.ok()) return text.errors();
+  return ParseTomlText(text.value(), path);
 }
 
 }  // namespace shc::io

@@ -5,9 +5,22 @@
 /// Every field listed by `Visit` must be present with the right type and inside its Range; any key
 /// in the file that no `Visit` lists is an error. All violations are collected as Diagnostics with
 /// file, line, column, the dotted key and the rule, so a user sees every mistake at once.
+///
+/// Every TOML document the engine reads (campaign specs, model files, LNN training specs, gate
+/// files) goes through ParseTomlText / ParseTomlFile, which check two limits *before* toml++ sees
+/// the text, because toml++ 3.3.0 recurses once per dotted key segment and overflows the stack at
+/// about 50 000 segments (`a.a.a…a = 1`), a crash rather than a diagnostic:
+/// - at most kMaxTomlBytes bytes (checked on the file size before reading it);
+/// - at most kMaxTomlDepth dotted segments in one key or table header, and at most kMaxTomlDepth
+///   arrays / inline tables open at once. Counted by a small scanner that skips comments and the
+///   four kinds of strings, so a dot inside a string or a decimal point (digit.digit) never counts.
+/// No file of the project comes near either limit (the largest spec is 4 kB, the deepest key 3).
 
+#include <cstddef>
+#include <optional>
 #include <set>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <toml++/toml.h>
@@ -64,7 +77,22 @@ class StrictTomlReader {
 /// "a table", "an array", "a string", "an integer", "a float", "a boolean" or "a date/time".
 const char* TomlTypeName(const toml::node& node);
 
-/// Parses a TOML file; syntax errors become one diagnostic with the parser's position.
+/// Size limit of a TOML document [bytes].
+inline constexpr std::size_t kMaxTomlBytes = std::size_t{1} << 20;
+/// Limit on dotted key segments per key and on open arrays / inline tables.
+inline constexpr int kMaxTomlDepth = 64;
+
+/// The first limit `text` breaks, at its position in `file`; nullopt when within both.
+std::optional<Diagnostic> CheckTomlLimits(std::string_view text, const std::string& file);
+
+/// Parses a TOML document held in memory (`file` names it in diagnostics): the limits first, then
+/// toml++; syntax errors become one diagnostic with the parser's position.
+Result<toml::table> ParseTomlText(const std::string& text, const std::string& file);
+
+/// The bytes of a regular file of at most kMaxTomlBytes (the size is checked before reading).
+Result<std::string> ReadTomlFile(const std::string& path);
+
+/// ReadTomlFile + ParseTomlText.
 Result<toml::table> ParseTomlFile(const std::string& path);
 
 }  // namespace shc::io
