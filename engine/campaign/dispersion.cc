@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <numeric>
+#include <limits>
 
 #include <boost/math/distributions/normal.hpp>
 
@@ -56,16 +56,34 @@ struct Validator {
   }
 };
 
-double TotalWeight(const Choice& choice) {
-  if (choice.weights.empty()) return static_cast<double>(choice.values.size());
-  return std::accumulate(choice.weights.begin(), choice.weights.end(), 0.0);
+// Weights are used scaled by 2^-e, e the binary exponent of the largest weight, so that the largest
+// is in [1, 2) and their sum at most 2n: weights of 1e308 do not overflow their sum. Scaling by a
+// power of two is exact, so for weights whose sum did not overflow every sum, product and
+// comparison below gives the bits it gave unscaled (the same flights in the same strata).
+int WeightExponent(const Choice& choice) {
+  double largest = 0.0;
+  for (double w : choice.weights) largest = std::max(largest, w);
+  return largest > 0.0 && std::isfinite(largest) ? std::ilogb(largest) : 0;
 }
+
+double ScaledWeight(const Choice& choice, std::size_t i, int exponent) {
+  return choice.weights.empty() ? 1.0 : std::ldexp(choice.weights[i], -exponent);
+}
+
+double TotalWeight(const Choice& choice, int exponent) {
+  if (choice.weights.empty()) return static_cast<double>(choice.values.size());
+  double total = 0.0;
+  for (std::size_t i = 0; i < choice.weights.size(); ++i) total += ScaledWeight(choice, i, exponent);
+  return total;
+}
+
+double TotalWeight(const Choice& choice) { return TotalWeight(choice, WeightExponent(choice)); }
 
 double WeightOf(const Choice& choice, std::size_t i) {
   SHC_CHECK(choice.weights.empty() || choice.weights.size() == choice.values.size())
       << "choice has " << choice.weights.size() << " weights for " << choice.values.size()
       << " values (validate first)";
-  return choice.weights.empty() ? 1.0 : choice.weights[i];
+  return ScaledWeight(choice, i, WeightExponent(choice));
 }
 
 }  // namespace
@@ -120,11 +138,14 @@ double TruncatedNormal::Mean() const {
 std::size_t Choice::SampleIndex(double u) const {
   CheckUnit(u);
   SHC_CHECK(!values.empty()) << "empty choice";
-  const double target = u * TotalWeight(*this);
+  SHC_CHECK(weights.empty() || weights.size() == values.size())
+      << "choice has " << weights.size() << " weights for " << values.size() << " values (validate first)";
+  const int exponent = WeightExponent(*this);
+  const double target = u * TotalWeight(*this, exponent);
   double cumulative = 0.0;
   std::size_t last_positive = 0;
   for (std::size_t i = 0; i < values.size(); ++i) {
-    const double w = WeightOf(*this, i);
+    const double w = ScaledWeight(*this, i, exponent);
     if (w > 0.0) last_positive = i;
     cumulative += w;
     if (w > 0.0 && target < cumulative) return i;
@@ -231,6 +252,12 @@ std::vector<Diagnostic> Validate(const Dispersion& dispersion, std::string_view 
         if (!std::isfinite(w) || w < 0.0) {
           check.Fail("weights", "weight " + std::to_string(i) + " must be finite and >= 0 (got " +
                                     FormatNumber(w) + ")");
+        } else if (w > 0.0 && w < std::numeric_limits<double>::min()) {
+          // A subnormal keeps only a few significant bits: its ratio to the others, hence the split,
+          // is not the one written.
+          check.Fail("weights", "weight " + std::to_string(i) + " must be 0 or >= " +
+                                    FormatNumber(std::numeric_limits<double>::min()) +
+                                    " (got the subnormal " + FormatNumber(w) + ", which has lost precision)");
         }
       }
       const double total = TotalWeight(*choice);

@@ -436,7 +436,14 @@ void ReadSceneSection(Reader* r, Scene* scene) {
       scene->path.clear();
       for (std::size_t k = 0; k < arr->size(); ++k) {
         Vector3d p = Vector3d::Zero();
-        if (r->Vector3(&(*arr)[k], "path[" + std::to_string(k) + "]", &p, extent)) scene->path.push_back(p);
+        if (!r->Vector3(&(*arr)[k], "path[" + std::to_string(k) + "]", &p, extent)) continue;
+        // A zero-length leg has no direction: the planner would reject it in every flight.
+        if (k > 0 && scene->path.size() == k && (p - scene->path.back()).norm() < kMinPathLegM) {
+          r->Error(&(*arr)[k], "path[" + std::to_string(k) + "]",
+                   "must be at least " + FormatNumber(kMinPathLegM) + " m from path[" + std::to_string(k - 1) +
+                       "] (consecutive nodes coincide)");
+        }
+        scene->path.push_back(p);
       }
     }
   }

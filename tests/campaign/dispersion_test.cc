@@ -125,6 +125,32 @@ TEST(Choice, InverseCdfWeightsAndMoments) {
   EXPECT_EQ(CoordinateOf(Normal{}), Coordinate::kContinuous);
 }
 
+// Weights of 1e308 overflowed their sum (every draw went to one value); they are scaled by a power
+// of two first, which is exact: the same draws as equal small weights, bit for bit.
+TEST(Choice, HugeWeightsSplitLikeEqualOnes) {
+  const Choice huge{{1.0, 2.0, 3.0, 4.0}, {1e308, 1e308, 1e308, 1e308}};
+  const Choice ones{{1.0, 2.0, 3.0, 4.0}, {1.0, 1.0, 1.0, 1.0}};
+  EXPECT_TRUE(Validate(huge, "c").empty());
+  for (int k = 1; k < 1000; ++k) {
+    const double u = k / 1000.0;
+    EXPECT_EQ(huge.SampleIndex(u), ones.SampleIndex(u)) << u;
+  }
+  EXPECT_EQ(huge.Probability(2), 0.25);
+  EXPECT_EQ(*huge.Mean(), 2.5);
+  // Unequal large weights keep their ratios: 3e307 : 1e307.
+  const Choice ratio{{0.0, 1.0}, {3e307, 1e307}};
+  EXPECT_EQ(ratio.SampleIndex(0.74), 0u);
+  EXPECT_EQ(ratio.SampleIndex(0.76), 1u);
+}
+
+TEST(Choice, SubnormalWeightsAreRefused) {
+  const std::vector<Diagnostic> errors = Validate(Choice{{1.0, 2.0}, {5e-324, 1.0}}, "fault.actuator");
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_EQ(errors[0].key, "fault.actuator.weights");
+  EXPECT_NE(errors[0].rule.find("subnormal"), std::string::npos) << errors[0].rule;
+  EXPECT_TRUE(Validate(Choice{{1.0, 2.0}, {0.0, 2.2250738585072014e-308}}, "c").empty());
+}
+
 TEST(Dispersion, RejectsCoordinatesOutsideTheOpenUnitInterval) {
   EXPECT_THROW(SampleNumber(Uniform{0.0, 1.0}, 0.0), std::logic_error);
   EXPECT_THROW(SampleNumber(Normal{}, 1.0), std::logic_error);
