@@ -44,7 +44,46 @@ std::vector<std::uint32_t> RandomPermutation(RandomStream& stream, std::uint64_t
   return permutation;
 }
 
+// Kensler (2013), §3 `permute`: element i of the permutation of {0, …, n − 1} keyed by p. Every
+// step is a bijection of the low bits under the mask w (odd multiplications, xor of constants,
+// xor-shifts of the masked value), so the loop is a bijection of {0, …, w}; cycle walking (repeat
+// while i >= n) restricts it to {0, …, n − 1} in fewer than two rounds on average (n > w / 2).
+std::uint32_t HashedPermute(std::uint32_t i, std::uint32_t n, std::uint32_t p) {
+  std::uint32_t w = n - 1;
+  w |= w >> 1;
+  w |= w >> 2;
+  w |= w >> 4;
+  w |= w >> 8;
+  w |= w >> 16;
+  do {
+    i ^= p;
+    i *= 0xe170893du;
+    i ^= p >> 16;
+    i ^= (i & w) >> 4;
+    i ^= p >> 8;
+    i *= 0x0929eb3fu;
+    i ^= p >> 23;
+    i ^= (i & w) >> 1;
+    i *= 1u | p >> 27;
+    i *= 0x6935fa69u;
+    i ^= (i & w) >> 11;
+    i *= 0x74dcb303u;
+    i ^= (i & w) >> 2;
+    i *= 0x9e501cc3u;
+    i ^= (i & w) >> 2;
+    i *= 0xc860a3dfu;
+    i &= w;
+    i ^= i >> 5;
+  } while (i >= n);
+  return static_cast<std::uint32_t>((std::uint64_t{i} + p) % n);
+}
+
 }  // namespace
+
+std::uint64_t Design::Permutation::operator()(std::uint64_t i, std::uint64_t n) const {
+  if (!table.empty()) return table[i];
+  return HashedPermute(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(n), key);
+}
 
 const char* ToString(DesignKind kind) {
   switch (kind) {
@@ -94,10 +133,20 @@ Design::Design(DesignKind kind, std::uint64_t seed, std::uint64_t num_flights, D
     : kind_(kind), seed_(seed), num_flights_(num_flights), dims_(dims) {
   const std::vector<Diagnostic> errors = ValidateDesign(kind, num_flights, dims);
   SHC_CHECK(errors.empty()) << FormatDiagnostics(errors);
+  // The same stream gives the table (Fisher–Yates) or the key (hashed), never both.
+  auto permutation = [this](RandomStream& stream) {
+    Permutation p;
+    if (num_flights_ <= kMaxShuffledFlights) {
+      p.table = RandomPermutation(stream, num_flights_);
+    } else {
+      p.key = static_cast<std::uint32_t>(stream.Bits() >> 32);
+    }
+    return p;
+  };
   if (kind_ == DesignKind::kLatinHypercube) {
     for (int d = 0; d < dims_.continuous; ++d) {
       RandomStream stream(seed_, static_cast<std::uint64_t>(d), StreamId("design.lhs"));
-      lhs_permutation_.push_back(RandomPermutation(stream, num_flights_));
+      lhs_permutation_.push_back(permutation(stream));
     }
   }
   if (kind_ == DesignKind::kSobol) {
@@ -107,7 +156,7 @@ Design::Design(DesignKind kind, std::uint64_t seed, std::uint64_t num_flights, D
   for (int f = 0; f < dims_.stratified; ++f) {
     RandomStream stream(seed_, static_cast<std::uint64_t>(f), StreamId("design.strata"));
     strata_offset_.push_back(stream.Uniform());
-    strata_permutation_.push_back(RandomPermutation(stream, num_flights_));
+    strata_permutation_.push_back(permutation(stream));
   }
 }
 
@@ -125,7 +174,7 @@ std::vector<double> Design::ContinuousFor(std::uint64_t flight_index) const {
       RandomStream jitter(seed_, flight_index, StreamId("design.lhs.jitter"));
       const auto n = static_cast<double>(num_flights_);
       for (std::size_t d = 0; d < dims; ++d) {
-        u[d] = ToOpenUnit((static_cast<double>(lhs_permutation_[d][flight_index]) +
+        u[d] = ToOpenUnit((static_cast<double>(lhs_permutation_[d](flight_index, num_flights_)) +
                            jitter.Uniform()) / n);
       }
       break;
@@ -157,7 +206,7 @@ FlightPoint Design::PointFor(std::uint64_t flight_index) const {
   const auto n = static_cast<double>(num_flights_);
   for (std::size_t f = 0; f < point.stratified.size(); ++f) {
     point.stratified[f] = ToOpenUnit(
-        (static_cast<double>(strata_permutation_[f][flight_index]) + strata_offset_[f]) / n);
+        (static_cast<double>(strata_permutation_[f](flight_index, num_flights_)) + strata_offset_[f]) / n);
   }
   return point;
 }

@@ -28,6 +28,16 @@
 /// the flight index (so `--limit` prefixes stay mixed). Balance holds per factor; for balance over
 /// a cross product (actuator × kind) use one Choice over the product.
 ///
+/// Large campaigns (N > kMaxShuffledFlights): every permutation above (π_d and σ_f) is instead
+/// Kensler's hashed permutation ("Correlated Multi-Jittered Sampling", Pixar Technical Memo 13-01,
+/// 2013, §3 `permute`): a bijection of {0, …, N−1} built from invertible 32-bit mixing steps on the
+/// next power of two with cycle walking, keyed by the top 32 bits of the next Bits() of the same
+/// stream. It is evaluated per flight in O(1) expected time and memory, so the memory and time
+/// spent on the design are bounded by the flights flown (`--limit 1` of 2³¹ flights costs nothing),
+/// while the exact stratification of LHS and of the Choice grid still holds (it only needs a
+/// bijection). Campaigns of up to kMaxShuffledFlights flights keep the Fisher–Yates tables (at most
+/// 4 MiB per coordinate, milliseconds to build), so their points are unchanged.
+///
 /// All coordinates are clamped into [2⁻⁵⁴, 1 − 2⁻⁵³] so that they lie strictly inside (0, 1).
 ///
 /// Thread-safety: a constructed Design is immutable; PointFor() is const and may be called from
@@ -47,6 +57,9 @@ enum class DesignKind { kMonteCarlo, kLatinHypercube, kSobol };
 
 const char* ToString(DesignKind kind);
 std::optional<DesignKind> ParseDesignKind(std::string_view name);
+
+/// Above this many flights permutations are hashed (Kensler), not precomputed tables.
+inline constexpr std::uint64_t kMaxShuffledFlights = std::uint64_t{1} << 20;
 
 /// Boost's default Sobol table (Joe–Kuo, polynomials < 2¹⁶) supports this many dimensions.
 inline constexpr int kMaxSobolDimensions = 3667;
@@ -90,8 +103,14 @@ class Design {
   std::uint64_t seed_;
   std::uint64_t num_flights_;
   DesignDims dims_;
-  std::vector<std::vector<std::uint32_t>> lhs_permutation_;     // [dimension][flight] → stratum
-  std::vector<std::vector<std::uint32_t>> strata_permutation_;  // [factor][flight] → grid slot
+  /// A permutation of {0, …, N−1}: a Fisher–Yates table, or (N > kMaxShuffledFlights) a hash key.
+  struct Permutation {
+    std::vector<std::uint32_t> table;
+    std::uint32_t key = 0;
+    std::uint64_t operator()(std::uint64_t i, std::uint64_t n) const;
+  };
+  std::vector<Permutation> lhs_permutation_;     // [dimension]: flight → stratum
+  std::vector<Permutation> strata_permutation_;  // [factor]: flight → grid slot
   std::vector<double> strata_offset_;                           // [factor]
   std::vector<std::uint64_t> sobol_shift_;                      // [dimension], units of 2⁻⁶⁴
 };

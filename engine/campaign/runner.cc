@@ -17,8 +17,10 @@
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
+#include <tbb/task_group.h>
 
 #include "engine/common/check.h"
+#include "engine/planning/path.h"
 
 namespace shc::campaign {
 namespace {
@@ -197,6 +199,10 @@ class TracingSink final : public ResultSink {
   std::map<FlightKey, std::vector<TraceRow>> traces_;
 };
 
+bool HasArm(const CampaignSpec& spec, const std::string& arm) {
+  return std::any_of(spec.arms.begin(), spec.arms.end(), [&arm](Arm a) { return arm == ArmName(a); });
+}
+
 // Queue capacity when traces are kept: a 60 s trace at every = 5 is 600 rows × 26 signals; 64
 // waiting records keep that to a few tens of MB.
 constexpr std::size_t kTraceQueueCapacity = 64;
@@ -231,6 +237,11 @@ std::int64_t SliceFlight(const Slice& slice, std::int64_t position) {
   return slice.index - 1 + position * slice.count;
 }
 
+bool InSlice(const Slice& slice, std::int64_t flights, std::int64_t flight_index) {
+  const std::int64_t n = slice.limit ? std::min(*slice.limit, flights) : flights;
+  return flight_index >= 0 && flight_index < n && flight_index % slice.count == slice.index - 1;
+}
+
 FlightResult FlySpec(const FlightContext& context, const FlightSpec& flight, const std::string& sampled_json,
                      Arm arm) {
   const auto start = Clock::now();
@@ -259,6 +270,56 @@ FlightResult FlySpec(const FlightContext& context, const FlightSpec& flight, con
   r.parameters_json = parameters.dump();
   r.wall_ms = 1e3 * Seconds(start);
   return result;
+}
+
+namespace {
+
+// The rules a sampled flight must keep for Fly to fly what the row will say it flew.
+std::string BrokenFlightRule(const FlightSpec& f) {
+  const model::ActuatorFault& fault = f.fault;
+  if (fault.active()) {
+    if (!(fault.onset_s >= 0.0 && fault.onset_s < f.duration_s)) return "fault time outside [0, duration_s)";
+    if (!(fault.effectiveness >= 0.0 && fault.effectiveness <= 1.0)) return "lambda outside [0, 1]";
+    if (!(fault.bias >= -1.0 && fault.bias <= 1.0)) return "bias outside [-1, 1]";
+  }
+  if (!(f.sensor_noise_scale >= 0.0) || !std::isfinite(f.sensor_noise_scale)) return "noise scale not finite and >= 0";
+  if (!f.initial_position_offset_m.allFinite()) return "initial position offset not finite";
+  return "";
+}
+
+}  // namespace
+
+DryRunResult DryRun(const Campaign& campaign, std::int64_t max_flights) {
+  const CampaignSpec& spec = campaign.spec;
+  DryRunResult out;
+  std::int64_t broken = 0;
+  auto fail = [&](const std::string& key, const std::string& rule) {
+    if (++broken <= 10) out.errors.push_back({spec.file, 0, 0, key, rule});
+  };
+  if (spec.scene.path.size() >= 2) {
+    try {
+      const planning::Polyline path(spec.scene.path);
+      (void)path;
+    } catch (const std::exception& e) {
+      fail("scene.path", e.what());
+    }
+  }
+  try {
+    const Design design = MakeDesign(spec);
+    out.sampled = std::min(spec.flights, max_flights);
+    for (std::int64_t i = 0; i < out.sampled; ++i) {
+      try {
+        const std::string rule = BrokenFlightRule(FlightSpecFor(spec, design, i));
+        if (!rule.empty()) fail("flight " + std::to_string(i), "sampled " + rule);
+      } catch (const std::exception& e) {
+        fail("flight " + std::to_string(i), std::string("sampling fails: ") + e.what());
+      }
+    }
+  } catch (const std::exception& e) {
+    fail("design", e.what());
+  }
+  if (broken > 10) out.errors.push_back({spec.file, 0, 0, "", "and " + std::to_string(broken - 10) + " more"});
+  return out;
 }
 
 FlightResult FlyTask(const Campaign& campaign, const Design& design, const FlightContext& context,
@@ -371,15 +432,15 @@ Result<RunSummary> RunCampaign(const Campaign& campaign, const FlightContext& co
   }
   const int trace_every = tracing ? spec.traces.every : 0;
 
-  const Design design = MakeDesign(spec);
+  auto stopped = [&options] { return options.stop != nullptr && options.stop->load(); };
+  const Design design = MakeDesign(spec);  // O(dims) beyond kMaxShuffledFlights flights
   const std::int64_t flights = SliceSize(options.slice, spec.flights);
   const std::int64_t arms = static_cast<std::int64_t>(spec.arms.size());
   RunSummary summary;
   summary.tasks = flights * arms;
-  for (std::int64_t p = 0; p < flights; ++p) {
-    for (Arm arm : spec.arms) {
-      if (committed.count(FlightKey{SliceFlight(options.slice, p), ArmName(arm)}) != 0) ++summary.skipped;
-    }
+  // O(committed rows), not O(slice): a slice of 2³¹ flights costs nothing here.
+  for (const FlightKey& key : committed) {
+    if (InSlice(options.slice, spec.flights, key.flight_index) && HasArm(spec, key.arm)) ++summary.skipped;
   }
 
   std::mutex tally_mutex;  // guards summary.outcomes, summary.errors, summary.traces, progress
@@ -408,9 +469,15 @@ Result<RunSummary> RunCampaign(const Campaign& campaign, const FlightContext& co
   };
 
   BatchWriter writer(target, writer_options);
+  // Cancelled on a stop request or a writer failure, so that TBB stops splitting the range too:
+  // without it the remaining (up to 2³¹) tasks would each be scheduled only to return at once.
+  tbb::task_group_context work;
   auto body = [&](const tbb::blocked_range<std::int64_t>& range) {
     for (std::int64_t task = range.begin(); task != range.end(); ++task) {
-      if ((options.stop != nullptr && options.stop->load()) || writer_failed.load()) return;
+      if (stopped() || writer_failed.load()) {
+        work.cancel_group_execution();
+        return;
+      }
       const std::int64_t index = SliceFlight(options.slice, task / arms);
       const Arm arm = spec.arms[static_cast<std::size_t>(task % arms)];
       if (committed.count(FlightKey{index, ArmName(arm)}) != 0) continue;
@@ -444,13 +511,15 @@ Result<RunSummary> RunCampaign(const Campaign& campaign, const FlightContext& co
     arena.execute([&] {
       // Grain 1, simple partitioner: a flight costs tens of ms, so scheduling overhead is nil and a
       // stop request is seen after at most one flight per worker.
-      tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, summary.tasks, 1), body, tbb::simple_partitioner());
+      if (stopped()) return;  // a signal during the set-up: fly nothing
+      tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, summary.tasks, 1), body, tbb::simple_partitioner(),
+                        work);
     });
   }
   const Status closed = writer.Close();
   summary.flown = done.load();
   summary.committed = writer.committed_rows();
-  summary.interrupted = options.stop != nullptr && options.stop->load();
+  summary.interrupted = stopped();
   summary.elapsed_s = Seconds(start);
   std::sort(summary.errors.begin(), summary.errors.end());
   report(true);

@@ -51,6 +51,8 @@ std::vector<Diagnostic> ValidateSlice(const Slice& slice, std::int64_t flights);
 /// The flight indices of a slice, in increasing order: flight_index(p) for p ∈ [0, size).
 std::int64_t SliceSize(const Slice& slice, std::int64_t flights);
 std::int64_t SliceFlight(const Slice& slice, std::int64_t position);
+/// Whether flight `flight_index` belongs to the slice (the inverse of SliceFlight).
+bool InSlice(const Slice& slice, std::int64_t flights, std::int64_t flight_index);
 
 struct Progress {
   std::int64_t done = 0;      ///< tasks finished in this run (flown, not skipped)
@@ -97,6 +99,17 @@ struct RunSummary {
 /// exceptions in flights are rows, not errors.
 Result<RunSummary> RunCampaign(const Campaign& campaign, const FlightContext& context, ResultSink* sink,
                                const RunOptions& options);
+
+/// The checks `campaign run` would meet, without flying (`campaign check`): the path geometry as
+/// the planner builds it, the design as RunCampaign builds it, and each of the first
+/// `max_flights` flights sampled as a task samples it, its FlightSpec checked against the rules of
+/// the flight (finite values; a fault inside [0, duration_s) with λ in [0, 1] and bias in [−1, 1]).
+/// An exception or a broken rule becomes a diagnostic naming the flight (at most 10 are listed).
+struct DryRunResult {
+  std::int64_t sampled = 0;  ///< flights sampled: min(spec.flights, max_flights)
+  std::vector<Diagnostic> errors;
+};
+DryRunResult DryRun(const Campaign& campaign, std::int64_t max_flights);
 
 /// One task, exactly as the runner flies it (also used by `shc fly` and `shc replay`): samples
 /// flight `index`, flies it in `arm`, fills parameters_json, checks applied == sampled and

@@ -81,6 +81,40 @@ TEST(LatinHypercube, OneSampleInEachStratumOfEachMarginal) {
   }
 }
 
+// Beyond kMaxShuffledFlights the permutations are hashed (Kensler), not tabulated: LHS still puts
+// one flight in each stratum of each marginal, and a Choice factor's grid slots are a bijection.
+TEST(LatinHypercube, HashedPermutationsOfLargeCampaignsStillStratify) {
+  const std::uint64_t n = kMaxShuffledFlights + 3;
+  const Design design(DesignKind::kLatinHypercube, 42, n, DesignDims{2, 1});
+  std::vector<std::vector<char>> hits(3, std::vector<char>(n, 0));
+  for (std::uint64_t i = 0; i < n; ++i) {
+    const FlightPoint p = design.PointFor(i);
+    for (int d = 0; d < 2; ++d) ++hits[static_cast<std::size_t>(d)][static_cast<std::size_t>(p.continuous[d] * static_cast<double>(n))];
+    ++hits[2][static_cast<std::size_t>(p.stratified[0] * static_cast<double>(n))];
+  }
+  for (std::size_t d = 0; d < 3; ++d) {
+    std::uint64_t ones = 0;
+    for (const char h : hits[d]) ones += h == 1 ? 1 : 0;
+    EXPECT_EQ(ones, n) << "coordinate " << d;
+  }
+  // Not the identity, and different per coordinate.
+  EXPECT_NE(static_cast<std::uint64_t>(design.PointFor(0).continuous[0] * static_cast<double>(n)),
+            static_cast<std::uint64_t>(design.PointFor(0).continuous[1] * static_cast<double>(n)));
+}
+
+TEST(Design, TheLargestCampaignCostsNothingBeforeItsFlights) {
+  // 2³¹ flights: no table is built, so any flight's point is at hand at once (ctest's time shows it).
+  const std::uint64_t n = std::uint64_t{1} << 31;
+  for (const DesignKind kind : {DesignKind::kLatinHypercube, DesignKind::kMonteCarlo, DesignKind::kSobol}) {
+    const Design design(kind, 7, n, DesignDims{8, 3});
+    for (const std::uint64_t i : {std::uint64_t{0}, n / 3, n - 1}) {
+      const FlightPoint p = design.PointFor(i);
+      for (const double u : p.continuous) EXPECT_TRUE(u > 0.0 && u < 1.0);
+      for (const double u : p.stratified) EXPECT_TRUE(u > 0.0 && u < 1.0);
+    }
+  }
+}
+
 // Mean of D² / E[D²_random] over `sets` designs with seeds 1, 2, …
 double MeanDiscrepancyRatio(DesignKind kind, std::uint64_t n, int dims, int sets) {
   double sum = 0.0;
