@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -39,6 +40,37 @@ constexpr int kExitInterrupted = 130;  // 128 + SIGINT, the shell's convention
 
 std::atomic<bool> g_stop{false};
 extern "C" void OnStopSignal(int) { g_stop.store(true); }
+
+// SIGINT and SIGTERM set g_stop while it lives (from the start of `campaign run`, so a signal
+// during the set-up is honoured too: before the database exists nothing is written, after it the
+// runner flies nothing and the database is resumable).
+class StopSignals {
+ public:
+  StopSignals() {
+    struct sigaction action {};
+    action.sa_handler = OnStopSignal;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, &old_int_);
+    sigaction(SIGTERM, &action, &old_term_);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
+// A signal before the database was created: nothing is written, exit 130.
+void ExitIfStoppedBeforeDatabase() {
+  if (!g_stop.load()) return;
+  std::fputs("interrupted before the first flight; no database was written\n", stderr);
+  std::fflush(nullptr);
+  std::exit(kExitInterrupted);
+}
 
 CLI::App* GetOrAddCampaignCommand(CLI::App& app) {
   const std::vector<CLI::App*> found =
@@ -76,8 +108,16 @@ struct CheckOptions {
   std::string spec;
 };
 
+// `check` samples this many flights at most (about a second); a larger campaign's later flights
+// come from the same dispersions and design, whose rules were all checked above.
+constexpr std::int64_t kMaxDryRunFlights = 100000;
+
 void RunCheck(const CheckOptions& o) {
   const campaign::Campaign c = LoadOrThrow(o.spec);
+  // What `run` meets before its first flight, and each flight's sampled parameters.
+  const campaign::DryRunResult dry = campaign::DryRun(c, kMaxDryRunFlights);
+  if (!dry.errors.empty()) throw InputError(dry.errors);
+  (void)BaseContextOrThrow(c);  // the hover trim: exit 1 if it does not converge, as in `run`
   const campaign::DesignDims dims = campaign::DimsOf(c.spec);
   nlohmann::json j;
   j["resolved"] = nlohmann::json::parse(campaign::ResolvedSpecJson(c.spec));
@@ -89,8 +129,9 @@ void RunCheck(const CheckOptions& o) {
   j["design_dims"] = {{"continuous", dims.continuous}, {"stratified", dims.stratified}};
   j["tasks"] = c.spec.flights * static_cast<std::int64_t>(c.spec.arms.size());
   std::printf("%s\n", j.dump(2).c_str());
-  std::fprintf(stderr, "%s: valid (%lld flights x %zu arms, spec hash %s)\n", o.spec.c_str(),
-               static_cast<long long>(c.spec.flights), c.spec.arms.size(), c.spec_hash.c_str());
+  std::fprintf(stderr, "%s: valid (%lld flights x %zu arms, spec hash %s; flights 0..%lld sampled without flying)\n",
+               o.spec.c_str(), static_cast<long long>(c.spec.flights), c.spec.arms.size(), c.spec_hash.c_str(),
+               static_cast<long long>(dry.sampled - 1));
 }
 
 // ---- campaign run ------------------------------------------------------------------------------
@@ -101,9 +142,10 @@ struct RunCliOptions {
   int threads = 0;
   bool resume = false;
   std::string shard;
-  std::int64_t limit = 0;
+  std::string limit;  // an integer in [1, flights] when has_limit
+  bool has_limit = false;
   bool progress = false;
-  std::size_t batch_rows = 256;
+  std::string batch_rows = "256";
   bool mpi = false;
 };
 
@@ -125,7 +167,11 @@ campaign::Slice ParseSlice(const RunCliOptions& o) {
     }
     if (!ok) throw InputError("--shard", "must be i/N, e.g. 2/3 (got '" + o.shard + "')");
   }
-  if (o.limit != 0) slice.limit = o.limit;
+  // --limit 0 is refused (exit 2), not read as "no limit": a run of zero flights would leave a
+  // database that holds nothing, and "all flights" is said by leaving --limit out.
+  if (o.has_limit) {
+    slice.limit = ParseIntegerOrThrow(o.limit, "--limit", 1, std::numeric_limits<std::int64_t>::max());
+  }
   return slice;
 }
 
@@ -147,6 +193,7 @@ int RunRun(const RunCliOptions& o, int mpi_ranks = 0) {
     throw InputError("--mpi", "this shc was built without MPI (SHC_WITH_MPI=OFF); install libopenmpi-dev and "
                               "rebuild, or run without --mpi (--shard i/N splits a campaign by hand)");
   }
+  const StopSignals signals;
   // Everything that can be wrong with the input is checked before a database exists.
   const campaign::Campaign c = LoadOrThrow(o.spec);
   const campaign::Slice slice = ParseSlice(o);
@@ -155,7 +202,7 @@ int RunRun(const RunCliOptions& o, int mpi_ranks = 0) {
     bad.push_back({"", 0, 0, "--threads", "must be 0 with --mpi: each rank flies one flight at a time (one rank per core)"});
   }
   if (o.threads < 0 || o.threads > 1024) bad.push_back({"", 0, 0, "--threads", "must be in [0, 1024]"});
-  if (o.batch_rows < 1) bad.push_back({"", 0, 0, "--batch-rows", "must be >= 1"});
+  const auto batch_rows = static_cast<std::size_t>(ParseIntegerOrThrow(o.batch_rows, "--batch-rows", 1, 1000000));
   if (!bad.empty()) throw InputError(bad);
   std::error_code ec;
   const bool exists = std::filesystem::exists(o.db, ec);
@@ -167,6 +214,7 @@ int RunRun(const RunCliOptions& o, int mpi_ranks = 0) {
   std::unique_ptr<campaign::SqliteStore> store;
   if (exists) store = OpenSameCampaignOrThrow(o.db, info, o.spec);
   FlightContext context = BaseContextOrThrow(c);  // before Create: a failed trim leaves no file
+  if (!store) ExitIfStoppedBeforeDatabase();
   if (!store) {
     Result<std::unique_ptr<campaign::SqliteStore>> created = campaign::SqliteStore::Create(o.db, info);
     if (!created.ok()) throw InputError(created.errors());
@@ -183,7 +231,7 @@ int RunRun(const RunCliOptions& o, int mpi_ranks = 0) {
   options.resume = o.resume;
   options.slice = slice;
   options.stop = &g_stop;
-  options.writer.batch_rows = o.batch_rows;
+  options.writer.batch_rows = batch_rows;
   options.trace_database = o.db;
 #if SHC_WITH_MPI
   if (mpi_ranks > 0) {
@@ -195,15 +243,7 @@ int RunRun(const RunCliOptions& o, int mpi_ranks = 0) {
     options.on_progress = [tty](const campaign::Progress& p) { PrintProgress(p, tty); };
     options.progress_interval_s = tty ? 0.5 : 5.0;
   }
-  struct sigaction action {};
-  action.sa_handler = OnStopSignal;
-  sigemptyset(&action.sa_mask);
-  struct sigaction old_int {}, old_term {};
-  sigaction(SIGINT, &action, &old_int);
-  sigaction(SIGTERM, &action, &old_term);
   Result<campaign::RunSummary> run = campaign::RunCampaign(c, context, store.get(), options);
-  sigaction(SIGINT, &old_int, nullptr);
-  sigaction(SIGTERM, &old_term, nullptr);
   if (options.on_progress && tty) std::fputc('\n', stderr);
   if (!run.ok()) {
     std::fputs(FormatDiagnostics(run.errors()).c_str(), stderr);
@@ -243,7 +283,7 @@ struct FlyOptions {
   std::string spec;
   std::string arm;
   std::string fault;
-  std::uint64_t seed = 0;
+  std::string seed;  // when has_seed: an integer in [0, 2^64 - 1]
   bool has_seed = false;
   std::int64_t flight = 0;
   std::string trace;
@@ -251,10 +291,15 @@ struct FlyOptions {
   bool json = false;
 };
 
-// "left:0.6@6.4" or "left:0.6@6.4,bias=0.1" → an abrupt fault; "none" → fault-free.
-model::ActuatorFault ParseFault(const std::string& text) {
+// "left:0.6@6.4" or "left:0.6@6.4,bias=0.1" → an abrupt fault; "none" → fault-free. The onset must
+// fall inside the flight: a fault at or after `duration_s` (1e9, inf) never starts, and the row would
+// be a faulty flight that flew fault-free.
+model::ActuatorFault ParseFault(const std::string& text, double duration_s) {
+  char duration[32];
+  std::snprintf(duration, sizeof duration, "%g", duration_s);
   const std::string rule = "must be ACTUATOR:LAMBDA@TIME[,bias=B] with ACTUATOR one of left, right, back, "
-                           "tail, LAMBDA in [0, 1], TIME >= 0 s, B in [-1, 1] (e.g. left:0.6@6.4), or none (got '" +
+                           "tail, LAMBDA in [0, 1], TIME in [0, " + std::string(duration) +
+                           ") s (the spec's duration_s), B in [-1, 1] (e.g. left:0.6@6.4), or none (got '" +
                            text + "')";
   model::ActuatorFault f;
   if (text == "none") return f;
@@ -282,7 +327,7 @@ model::ActuatorFault ParseFault(const std::string& text) {
   } catch (const std::exception&) {
     throw InputError("--fault", rule);
   }
-  if (!(f.effectiveness >= 0.0 && f.effectiveness <= 1.0) || !(f.onset_s >= 0.0) ||
+  if (!(f.effectiveness >= 0.0 && f.effectiveness <= 1.0) || !(f.onset_s >= 0.0 && f.onset_s < duration_s) ||
       !(f.bias >= -1.0 && f.bias <= 1.0)) {
     throw InputError("--fault", rule);
   }
@@ -337,15 +382,17 @@ void RunFly(const FlyOptions& o) {
                                      std::to_string(o.flight) + ")");
   }
   std::optional<model::ActuatorFault> fault;
-  if (!o.fault.empty()) fault = ParseFault(o.fault);
+  if (!o.fault.empty()) fault = ParseFault(o.fault, c.spec.duration_s);
+  std::optional<std::uint64_t> seed;
+  if (o.has_seed) seed = ParseUnsignedOrThrow(o.seed, "--seed");
   const FlightContext context = ContextOrThrow(c);
   const campaign::Design design = campaign::MakeDesign(c.spec);
   campaign::SampledFlight sampled = campaign::SampleFlight(c.spec, design, o.flight);
   FlightSpec& flight = sampled.flight;
   if (fault) flight.fault = *fault;
-  if (o.has_seed) flight.seed = o.seed;
+  if (seed) flight.seed = *seed;
   // With overrides the parameters asked for are the overridden ones.
-  const std::string asked = (fault || o.has_seed) ? campaign::AppliedParametersJson(flight) : sampled.sampled_json;
+  const std::string asked = (fault || seed) ? campaign::AppliedParametersJson(flight) : sampled.sampled_json;
   flight.trace_every = o.trace.empty() && o.plot.empty() ? 0 : c.spec.traces.every;
   const FlightResult result = campaign::FlySpec(context, flight, asked, arm);
   WriteTraceFiles(o.trace, result);
@@ -496,9 +543,11 @@ void RegisterCampaignCommands(CLI::App& app) {
   run_cmd->add_flag("--resume", run->resume, "Continue an existing database: skip committed (flight, arm) rows");
   run_cmd->add_option("--shard", run->shard,
                       "Run shard i of N (1-based): the flights with flight_index % N == i - 1");
-  run_cmd->add_option("--limit", run->limit, "Run only the first N flights of the spec");
+  run_cmd->add_option("--limit", run->limit, "Run only the first N flights of the spec (N >= 1)")
+      ->each([run](const std::string&) { run->has_limit = true; });
   run_cmd->add_flag("--progress", run->progress, "Progress on stderr even when it is not a terminal");
-  run_cmd->add_option("--batch-rows", run->batch_rows, "Rows per committed transaction")->default_val(256);
+  run_cmd->add_option("--batch-rows", run->batch_rows, "Rows per committed transaction, in [1, 1000000]")
+      ->default_val("256");
   run_cmd->add_flag("--mpi", run->mpi,
                     "Run under mpirun/srun: rank 0 writes --db, the other ranks fly the tasks it hands out "
                     "(docs/SCALING.md)");
@@ -517,9 +566,8 @@ void RegisterCampaignCommands(CLI::App& app) {
   fly_cmd->add_option("spec", fly->spec, "Campaign spec (TOML)")->required();
   fly_cmd->add_option("--arm", fly->arm, "Arm: shc, reconfig_only, no_ftc, oracle_fdd (default: the spec's first)");
   fly_cmd->add_option("--fault", fly->fault, "Override the fault: ACTUATOR:LAMBDA@T[,bias=B] (abrupt) or none");
-  fly_cmd->add_option("--seed", fly->seed, "Override the flight seed")->each([fly](const std::string&) {
-    fly->has_seed = true;
-  });
+  fly_cmd->add_option("--seed", fly->seed, "Override the flight seed, an integer in [0, 2^64 - 1]")
+      ->each([fly](const std::string&) { fly->has_seed = true; });
   fly_cmd->add_option("--flight", fly->flight, "Flight index of the spec to fly")->default_val(0);
   fly_cmd->add_option("--trace", fly->trace, "Write the decimated trace (traces.every) as CSV, and the planned references with their reachable and invariant sets (lmi mode) to FILE.sets.csv");
   fly_cmd->add_option("--plot", fly->plot, "Draw the chapter's figures (FDD, path projections) as SVG (gnuplot)");

@@ -1,5 +1,6 @@
 #include "engine/cli/cli_common.h"
 
+#include <charconv>
 #include <filesystem>
 
 #include <dlfcn.h>
@@ -47,6 +48,37 @@ io::ModelFile LoadModelOrThrow(const std::string& path) {
   Result<io::ModelFile> r = io::LoadModelFile(path);
   if (!r.ok()) throw InputError(r.errors());
   return std::move(r).value();
+}
+
+namespace {
+
+template <class T>
+bool ParseWhole(const std::string& text, T* value) {
+  if (text.empty()) return false;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, *value, 10);
+  return ec == std::errc() && ptr == end;
+}
+
+}  // namespace
+
+std::int64_t ParseIntegerOrThrow(const std::string& text, const std::string& key, std::int64_t min,
+                                 std::int64_t max) {
+  std::int64_t v = 0;
+  if (!ParseWhole(text, &v) || v < min || v > max) {
+    throw InputError(key, "must be an integer in [" + std::to_string(min) + ", " + std::to_string(max) +
+                              "] written in decimal digits (got '" + text + "')");
+  }
+  return v;
+}
+
+std::uint64_t ParseUnsignedOrThrow(const std::string& text, const std::string& key) {
+  std::uint64_t v = 0;
+  if (text.empty() || text.front() == '-' || text.front() == '+' || !ParseWhole(text, &v)) {
+    throw InputError(key, "must be an integer in [0, 18446744073709551615] written in decimal digits (got '" +
+                              text + "')");
+  }
+  return v;
 }
 
 void WriteOutput(const std::string& path, const std::string& content) {

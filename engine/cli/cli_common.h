@@ -3,6 +3,7 @@
 /// Shared pieces of the `shc` subcommands: the exit-code contract of DESIGN §1 and helpers.
 ///   0 success · 1 internal failure · 2 bad input (names file, field, rule) · 3 a --require'd gate failed
 
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -58,6 +59,14 @@ io::ModelFile LoadModelOrThrow(const std::string& path);
 
 /// Writes a file atomically or throws InputError naming the path.
 void WriteOutput(const std::string& path, const std::string& content);
+
+/// A command-line integer written in full: decimal digits with an optional leading '-', inside
+/// [min, max]. No exponent, fraction, sign wrap-around or saturation ("-1", "1e23" and "2^64" are
+/// not seeds). @throws InputError naming `key` and the rule.
+std::int64_t ParseIntegerOrThrow(const std::string& text, const std::string& key, std::int64_t min,
+                                 std::int64_t max);
+/// As ParseIntegerOrThrow for [0, 2⁶⁴ − 1] (seeds); a '-' is rejected.
+std::uint64_t ParseUnsignedOrThrow(const std::string& text, const std::string& key);
 
 /// Eigen matrix → JSON array of rows.
 template <class M>
