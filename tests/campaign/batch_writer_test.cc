@@ -103,7 +103,13 @@ TEST(BatchWriterTest, ProducersBlockWhenTheQueueIsFull) {
       if (writer.Push(MakeRecord(i))) ++pushed;
     }
   });
-  std::this_thread::sleep_for(200ms);
+  // The event: the queue is full (fails if the producer never gets there). Then a little longer, in
+  // which a producer that did not block would overrun; that wait can hide a bug, never fail a run.
+  const auto deadline = std::chrono::steady_clock::now() + 60s;
+  while (pushed.load() < static_cast<int>(options.queue_capacity) && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(1ms);
+  }
+  std::this_thread::sleep_for(50ms);
   // At most the queue plus the chunk the writer took (≤ batch_rows) are held: memory is bounded.
   EXPECT_LE(pushed.load(), static_cast<int>(options.queue_capacity + options.batch_rows));
   EXPECT_GE(pushed.load(), static_cast<int>(options.queue_capacity));

@@ -4,6 +4,8 @@
 
 #include <sqlite3.h>
 
+#include <chrono>
+#include <csignal>
 #include <filesystem>
 #include <tuple>
 #include <fstream>
@@ -16,6 +18,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/support/background.h"
 #include "tests/support/cli_db.h"
 #include "tests/support/run_command.h"
 
@@ -248,33 +251,34 @@ TEST(CampaignCliTest, LimitRunsTheFirstFlightsAndResumeCompletesThem) {
   EXPECT_EQ(test::Run(kShc + " campaign run " + dir + "/other.toml --db " + db + " --resume").exit_code, 2);
 }
 
+// Each kill lands at an observed event, a committed row count drawn at random, never after a fixed
+// sleep: on a loaded machine a sleep can end before the database exists or after the run finished.
 TEST(CampaignCliTest, ThreeKillsAtRandomMomentsThenResumeGiveTheUninterruptedHash) {
   const std::string dir = test::FreshDirectory("campaign_kill");
-  // Enough flights that the campaign outlasts the first kill moment (448 ms) with a wide margin:
-  // 60 flights took 0.46 s on 2 threads once the EKF step was 3x cheaper, so no kill landed.
-  constexpr int kFlights = 240;
+  constexpr int kFlights = 240;  // 480 rows; the three kills land by row 300 at the latest
   WriteFile(dir + "/spec.toml", SmallSpec(kFlights));
   const std::string spec = dir + "/spec.toml";
   ASSERT_EQ(test::Run(kShc + " campaign run " + spec + " --db " + dir + "/ref.sqlite --threads 2").exit_code, 0);
   const std::string reference = Hash(dir + "/ref.sqlite");
 
   const std::string db = dir + "/killed.sqlite";
-  int killed_mid_run = 0;
   std::mt19937 rng(20240501);  // seeded: the same kill moments on every run of the test
-  // After ~0.3 s the database exists (context and store creation take well under that).
-  std::uniform_int_distribution<int> delay_ms(300, 1500);
+  std::uniform_int_distribution<int> more_rows(1, 100);
+  std::int64_t rows = 0;
   for (int kill = 0; kill < 3; ++kill) {
-    const int ms = delay_ms(rng);
+    const std::int64_t target = rows + more_rows(rng);
     // --resume on a missing database creates it, so every attempt can use it.
-    const std::string run = kShc + " campaign run " + spec + " --db " + db + " --threads 2 --batch-rows 4 --resume";
-    const std::string command = "sh -c '" + run + " & p=$!; sleep " + std::to_string(ms / 1000.0) +
-                                "; kill -9 $p; wait $p; exit 0'";
-    test::Run(command);
-    ASSERT_TRUE(std::filesystem::exists(db)) << "kill " << kill;
-    const std::int64_t rows = Count(db, "SELECT COUNT(*) FROM flight");
-    if (rows < 2 * kFlights) ++killed_mid_run;
+    test::Background run(kShc + " campaign run " + spec + " --db " + db + " --threads 2 --batch-rows 4 --resume",
+                         dir, "kill" + std::to_string(kill));
+    ASSERT_TRUE(test::WaitFor([&] { return test::CommittedFlightRows(db) >= target || run.Finished(); }))
+        << "kill " << kill << ": " << target << " rows never committed";
+    ASSERT_FALSE(run.Finished()) << "kill " << kill << ": the run ended before " << target << " rows: " << run.Stderr();
+    run.Signal(SIGKILL);
+    EXPECT_EQ(run.Wait(), 128 + SIGKILL);
+    rows = Count(db, "SELECT COUNT(*) FROM flight");
+    EXPECT_GE(rows, target) << "kill " << kill;
+    EXPECT_LT(rows, 2 * kFlights) << "kill " << kill << " landed after the last row";
   }
-  EXPECT_GE(killed_mid_run, 1) << "no kill landed before the campaign finished";
   const test::CommandResult resumed = test::Run(kShc + " campaign run " + spec + " --db " + db + " --resume");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM flight"), 2 * kFlights);
@@ -282,19 +286,27 @@ TEST(CampaignCliTest, ThreeKillsAtRandomMomentsThenResumeGiveTheUninterruptedHas
   EXPECT_EQ(Hash(db), reference);
 }
 
+// SIGINT once 8 rows are committed (an event, not a sleep): the run commits what finished, exits
+// 130 within a few seconds and names --resume; it never "finishes first" (480 rows to fly).
 TEST(CampaignCliTest, SigintCommitsAndExits130WithAResumeHint) {
   const std::string dir = test::FreshDirectory("campaign_sigint");
-  // 240 flights outlast the 0.6 s before the signal (60 took 0.46 s on 2 threads: a skip).
   constexpr int kFlights = 240;
   WriteFile(dir + "/spec.toml", SmallSpec(kFlights));
   const std::string db = dir + "/out.sqlite";
-  const std::string run = kShc + " campaign run " + dir + "/spec.toml --db " + db + " --threads 2";
-  const test::CommandResult r =
-      test::Run("sh -c '" + run + " & p=$!; sleep 0.6; kill -INT $p; wait $p; echo code=$?'");
-  if (r.out.find("code=0") != std::string::npos) GTEST_SKIP() << "the campaign finished before the signal";
-  EXPECT_NE(r.out.find("code=130"), std::string::npos) << r.out << r.err;
-  EXPECT_NE(r.err.find("--resume"), std::string::npos) << r.err;
-  ASSERT_EQ(test::Run(run + " --resume").exit_code, 0);
+  const std::string command = kShc + " campaign run " + dir + "/spec.toml --db " + db + " --threads 2";
+  test::Background run(command + " --batch-rows 4", dir, "sigint");
+  ASSERT_TRUE(test::WaitFor([&] { return test::CommittedFlightRows(db) >= 8 || run.Finished(); }));
+  ASSERT_FALSE(run.Finished()) << "the run ended before 8 rows were committed: " << run.Stderr();
+  const auto signalled = std::chrono::steady_clock::now();
+  run.Signal(SIGINT);
+  EXPECT_EQ(run.Wait(), 130) << run.Stderr();
+  const double stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - signalled).count();
+  EXPECT_LT(stop_s, 3.0) << "SIGINT honoured only after " << stop_s << " s";
+  EXPECT_NE(run.Stderr().find("--resume"), std::string::npos) << run.Stderr();
+  const std::int64_t rows = Count(db, "SELECT COUNT(*) FROM flight");
+  EXPECT_GE(rows, 8);
+  EXPECT_LT(rows, 2 * kFlights);
+  ASSERT_EQ(test::Run(command + " --resume").exit_code, 0);
   EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM flight"), 2 * kFlights);
 }
 

@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/background.h"
 #include "tests/support/cli_db.h"
 #include "tests/support/run_command.h"
 
@@ -78,18 +79,23 @@ TEST(MpiCliTest, AKilledWorkerRankIsRecoveredByResume) {
   const std::string spec = WriteSpec(dir, 200);
   ASSERT_EQ(test::Run(kShc + " campaign run " + spec + " --db " + dir + "/one.sqlite --threads 2").exit_code, 0);
   const std::string db = dir + "/k.sqlite";
-  // SIGKILL to rank 2 (found by the OMPI_COMM_WORLD_RANK of mpirun's children) after 0.8 s:
-  // mpirun ends the job; what rank 0 committed stays.
-  const std::string run = kMpirun + " -np 3 " + kShc + " campaign run " + spec + " --db " + db + " --mpi --batch-rows 4";
+  // SIGKILL to rank 2 (found by the OMPI_COMM_WORLD_RANK of mpirun's children) once 40 of the 400
+  // rows are committed — an observed event, not a fixed sleep: mpirun ends the job; what rank 0
+  // committed stays.
+  test::Background run(kMpirun + " -np 3 " + kShc + " campaign run " + spec + " --db " + db + " --mpi --batch-rows 4",
+                       dir, "mpirun");
+  ASSERT_TRUE(test::WaitFor([&] { return test::CommittedFlightRows(db) >= 40 || run.Finished(); }))
+      << "40 rows never committed: " << run.Stderr();
+  ASSERT_FALSE(run.Finished()) << "the MPI run ended before 40 rows: " << run.Stderr();
   const std::string kill_rank =
-      "for c in $(pgrep -P $p); do if tr \"\\0\" \"\\n\" < /proc/$c/environ | grep -qx OMPI_COMM_WORLD_RANK=2; "
-      "then kill -9 $c; fi; done";
-  const test::CommandResult killed = test::Run("sh -c '" + run + " & p=$!; sleep 0.8; " + kill_rank + "; wait $p'");
-  ASSERT_TRUE(std::filesystem::exists(db)) << killed.err;
+      "for c in $(pgrep -P " + std::to_string(run.pid()) +
+      "); do if tr \"\\0\" \"\\n\" < /proc/$c/environ | grep -qx OMPI_COMM_WORLD_RANK=2; then kill -9 $c; echo killed; fi; done";
+  const test::CommandResult killer = test::Run("sh -c '" + kill_rank + "'");
+  EXPECT_NE(killer.out.find("killed"), std::string::npos) << "no rank 2 among mpirun's children: " << killer.err;
+  EXPECT_NE(run.Wait(), 0) << "the job was not aborted";
   const std::int64_t rows = Count(db, "SELECT COUNT(*) FROM flight");
-  if (rows < 400) {
-    EXPECT_NE(killed.exit_code, 0);  // the job was aborted
-  }
+  EXPECT_GE(rows, 40);
+  EXPECT_LT(rows, 400) << "the kill landed after the last row";
   const test::CommandResult resumed = RunMpi(2, spec + " --db " + db + " --resume");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM flight"), 400);

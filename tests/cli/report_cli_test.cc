@@ -146,9 +146,8 @@ TEST_F(ReportCli, FailingGateExits3PassingExits0) {
 // A report of shard databases merged by `shc campaign merge` equals the report of one database
 // holding the same flights.
 TEST_F(ReportCli, MergedShardsReportLikeOneDatabase) {
-  if (test::Run(kShc + " campaign merge --help").exit_code != 0) {
-    GTEST_SKIP() << "shc campaign merge is not built into this shc yet";
-  }
+  const test::CommandResult help = test::Run(kShc + " campaign merge --help");
+  ASSERT_EQ(help.exit_code, 0) << "shc campaign merge is missing or broken: " << help.err;
   const std::string a = Path("shard_a.sqlite"), b = Path("shard_b.sqlite"), merged = Path("merged.sqlite");
   std::filesystem::remove(merged);
   {
@@ -183,9 +182,10 @@ TEST_F(ReportCli, MergedShardsReportLikeOneDatabase) {
 }
 
 // The JSON validates against schemas/report.schema.json (with and without gates). Needs Python's
-// jsonschema module, which scripts/setup does not install: skipped (with a message) without it.
+// jsonschema module, which scripts/setup installs (python3-jsonschema): without it the test fails.
 TEST_F(ReportCli, JsonValidatesAgainstTheSchema) {
-  if (test::Run("python3 -c 'import jsonschema'").exit_code != 0) GTEST_SKIP() << "python3 jsonschema not available";
+  ASSERT_EQ(test::Run("python3 -c 'import jsonschema'").exit_code, 0)
+      << "python3 jsonschema is missing: run scripts/setup (it installs python3-jsonschema)";
   std::ofstream(Path("schema_gates.toml")) << "gates = [\"lower95(p_detect) >= 0.5\", \"p95(detection_delay_s) <= 100\"]\n";
   ASSERT_EQ(test::Run(kShc + " report " + *db_ + " -o " + Path("s1.json") + " --format json").exit_code, 0);
   ASSERT_NE(test::Run(kShc + " report " + *db_ + " -o " + Path("s2.json") + " --format json --require " +
