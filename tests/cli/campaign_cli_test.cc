@@ -297,11 +297,9 @@ TEST(CampaignCliTest, SigintCommitsAndExits130WithAResumeHint) {
   test::Background run(command + " --batch-rows 4", dir, "sigint");
   ASSERT_TRUE(test::WaitFor([&] { return test::CommittedFlightRows(db) >= 8 || run.Finished(); }));
   ASSERT_FALSE(run.Finished()) << "the run ended before 8 rows were committed: " << run.Stderr();
-  const auto signalled = std::chrono::steady_clock::now();
-  run.Signal(SIGINT);
-  EXPECT_EQ(run.Wait(), 130) << run.Stderr();
-  const double stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - signalled).count();
-  EXPECT_LT(stop_s, 3.0) << "SIGINT honoured only after " << stop_s << " s";
+  const test::Background::Stopped stopped = run.SignalAndWait(SIGINT);
+  EXPECT_EQ(stopped.code, 130) << run.Stderr();
+  EXPECT_LT(stopped.seconds, 3.0) << "SIGINT honoured only after " << stopped.seconds << " s";
   EXPECT_NE(run.Stderr().find("--resume"), std::string::npos) << run.Stderr();
   const std::int64_t rows = Count(db, "SELECT COUNT(*) FROM flight");
   EXPECT_GE(rows, 8);

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <random>
 #include <sstream>
 #include <string>
@@ -165,47 +166,45 @@ int ExpectCleanAnswer(const std::string& args, const std::string& db, const std:
 
 constexpr int kMutants = 100;  // per corpus; every 4th is also run
 
-TEST(FuzzCliTest, MutatedSpecsAreAcceptedOrRefusedNeverACrash) {
-  const std::string dir = test::FreshDirectory("fuzz_spec");
-  const std::string base = BaseSpec(kModel);
-  WriteFile(dir + "/base.toml", base);
+// `write_mutant(i)` writes mutant i and returns the spec to read: check for each, run for every
+// 4th. Both answers must occur (a corpus all refused for one reason would test little).
+void ReadCorpus(const std::string& dir, const std::string& kind, const std::function<std::string(int)>& write_mutant) {
+  WriteFile(dir + "/base.toml", BaseSpec(kModel));
   ASSERT_EQ(test::Run(kShc + " campaign check " + dir + "/base.toml").exit_code, 0) << "the base spec is valid";
-  Mutator mutator(20261219);
   int accepted = 0;
   for (int i = 0; i < kMutants; ++i) {
-    const std::string spec = dir + "/m" + std::to_string(i) + ".toml";
-    WriteFile(spec, mutator.Mutate(base));
-    const std::string what = "spec mutant " + std::to_string(i) + " (" + spec + ")";
+    const std::string spec = write_mutant(i);
+    const std::string what = kind + " mutant " + std::to_string(i) + " (" + spec + ")";
     if (ExpectCleanAnswer("campaign check " + spec, "", what) == 0) ++accepted;
     if (i % 4 == 0) ExpectCleanAnswer("campaign run " + spec + " --db " + dir + "/r.sqlite --limit 1", dir + "/r.sqlite", what);
   }
-  // The corpus exercises both answers (a corpus all refused for one reason would test little).
   EXPECT_GT(accepted, 0);
   EXPECT_LT(accepted, kMutants);
-  std::printf("%d of %d mutants accepted\n", accepted, kMutants);
+  std::printf("%s: %d of %d mutants accepted\n", kind.c_str(), accepted, kMutants);
+}
+
+TEST(FuzzCliTest, MutatedSpecsAreAcceptedOrRefusedNeverACrash) {
+  const std::string dir = test::FreshDirectory("fuzz_spec");
+  Mutator mutator(20261219);
+  ReadCorpus(dir, "spec", [&](int i) {
+    const std::string spec = dir + "/m" + std::to_string(i) + ".toml";
+    WriteFile(spec, mutator.Mutate(BaseSpec(kModel)));
+    return spec;
+  });
 }
 
 TEST(FuzzCliTest, MutatedModelFilesAreAcceptedOrRefusedNeverACrash) {
   const std::string dir = test::FreshDirectory("fuzz_model");
   const std::string model = ReadFile(kModel);
   ASSERT_FALSE(model.empty());
-  WriteFile(dir + "/base.toml", BaseSpec(kModel));
-  ASSERT_EQ(test::Run(kShc + " campaign check " + dir + "/base.toml").exit_code, 0) << "the base spec is valid";
-  int accepted = 0;
   Mutator mutator(777);
-  for (int i = 0; i < kMutants; ++i) {
+  ReadCorpus(dir, "model", [&](int i) {
     const std::string path = dir + "/model" + std::to_string(i) + ".toml";
     WriteFile(path, mutator.Mutate(model));
     const std::string spec = dir + "/s" + std::to_string(i) + ".toml";
     WriteFile(spec, BaseSpec(path));
-    const std::string what = "model mutant " + std::to_string(i) + " (" + path + ")";
-    if (ExpectCleanAnswer("campaign check " + spec, "", what) == 0) ++accepted;
-    if (i % 4 == 0) ExpectCleanAnswer("campaign run " + spec + " --db " + dir + "/r.sqlite --limit 1", dir + "/r.sqlite", what);
-  }
-  // The corpus exercises both answers (a corpus all refused for one reason would test little).
-  EXPECT_GT(accepted, 0);
-  EXPECT_LT(accepted, kMutants);
-  std::printf("%d of %d mutants accepted\n", accepted, kMutants);
+    return spec;
+  });
 }
 
 }  // namespace

@@ -181,11 +181,9 @@ TEST_F(InputCli, SigtermStopsTheLargestCampaignWithinSeconds) {
                        dir_, "sigterm");
   ASSERT_TRUE(test::WaitFor([&] { return test::CommittedFlightRows(Path("r.sqlite")) >= 1 || run.Finished(); }));
   ASSERT_FALSE(run.Finished()) << run.Stderr();
-  const auto signalled = std::chrono::steady_clock::now();
-  run.Signal(SIGTERM);
-  EXPECT_EQ(run.Wait(), 130) << run.Stderr();
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - signalled).count();
-  EXPECT_LT(s, 3.0) << "SIGTERM honoured after " << s << " s";
+  const test::Background::Stopped stopped = run.SignalAndWait(SIGTERM);
+  EXPECT_EQ(stopped.code, 130) << run.Stderr();
+  EXPECT_LT(stopped.seconds, 3.0) << "SIGTERM honoured after " << stopped.seconds << " s";
   EXPECT_NE(run.Stderr().find("--resume"), std::string::npos) << run.Stderr();
 }
 

@@ -45,6 +45,18 @@ class Background {
   pid_t pid() const { return pid_; }
   void Signal(int signal) const { ::kill(pid_, signal); }
 
+  /// Sends `signal` and waits for the end: the exit code and the seconds from signal to exit.
+  struct Stopped {
+    int code;
+    double seconds;
+  };
+  Stopped SignalAndWait(int signal) {
+    const auto sent = std::chrono::steady_clock::now();
+    Signal(signal);
+    const int code = Wait();
+    return {code, std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count()};
+  }
+
   /// Exit code, or 128 + signal when a signal ended it (the shell's convention).
   int Wait() {
     if (reaped_) return code_;
