@@ -122,12 +122,15 @@ void RunTrain(const TrainOptions& o) {
 
 struct CalibrateOptions {
   std::string spec;
-  // Not given (-1, NaN): the spec's value (training spec: its [calibration] table; campaign
-  // spec: kCampaignCalibrationFlights and the campaign's duration_s).
+  // Each applies when given (its has_ flag); otherwise the spec's value (training spec: its
+  // [calibration] table; campaign spec: kCampaignCalibrationFlights and the campaign's
+  // duration_s). A flag, not a sentinel value: `--margin nan` or `--flights -1` is refused, not
+  // read as "not given".
   int flights = -1;
   double false_alarm = std::nan("");
   double margin = std::nan("");
   double duration_s = std::nan("");
+  bool has_flights = false, has_false_alarm = false, has_margin = false, has_duration = false;
   std::string weights;
   bool json = false;
 };
@@ -147,10 +150,10 @@ nlohmann::json Distribution(std::vector<double> values) {
 
 // The settings with the command-line overrides applied, validated (exit 2 naming the option).
 fdd_io::CalibrationSettings SettingsOrThrow(const CalibrateOptions& o, fdd_io::CalibrationSettings c) {
-  if (o.flights != -1) c.flights = o.flights;
-  if (!std::isnan(o.false_alarm)) c.false_alarm = o.false_alarm;
-  if (!std::isnan(o.margin)) c.margin = o.margin;
-  if (!std::isnan(o.duration_s)) c.duration_s = o.duration_s;
+  if (o.has_flights) c.flights = o.flights;
+  if (o.has_false_alarm) c.false_alarm = o.false_alarm;
+  if (o.has_margin) c.margin = o.margin;
+  if (o.has_duration) c.duration_s = o.duration_s;
   std::vector<Diagnostic> bad;
   if (!(c.flights >= 1 && c.flights <= 100000)) bad.push_back({"", 0, 0, "--flights", "must be in [1, 100000]"});
   if (!(c.false_alarm > 0.0 && c.false_alarm < 1.0)) bad.push_back({"", 0, 0, "--false-alarm", "must be in (0, 1)"});
@@ -376,12 +379,16 @@ void RegisterFddCommands(CLI::App& app) {
       ->required();
   cal->add_option("--flights", cal_opts->flights,
                   "Fault-free flights (default: training spec: its [calibration] flights, 50; campaign spec: " +
-                      std::to_string(kCampaignCalibrationFlights) + ")");
+                      std::to_string(kCampaignCalibrationFlights) + ")")
+      ->each([cal_opts](const std::string&) { cal_opts->has_flights = true; });
   cal->add_option("--false-alarm", cal_opts->false_alarm,
-                  "Target false-detection probability per flight (default: [calibration] or 0.01)");
-  cal->add_option("--margin", cal_opts->margin, "gamma = margin x empirical quantile, >= 1 (default: [calibration] or 1.25)");
+                  "Target false-detection probability per flight (default: [calibration] or 0.01)")
+      ->each([cal_opts](const std::string&) { cal_opts->has_false_alarm = true; });
+  cal->add_option("--margin", cal_opts->margin, "gamma = margin x empirical quantile, >= 1 (default: [calibration] or 1.25)")
+      ->each([cal_opts](const std::string&) { cal_opts->has_margin = true; });
   cal->add_option("--duration", cal_opts->duration_s,
-                  "Flight length [s] (default: training spec: [calibration] duration_s, 60; campaign spec: its duration_s)");
+                  "Flight length [s] (default: training spec: [calibration] duration_s, 60; campaign spec: its duration_s)")
+      ->each([cal_opts](const std::string&) { cal_opts->has_duration = true; });
   cal->add_option("--weights", cal_opts->weights,
                   "Training spec only: LNN weights file for the isolation bank (must match the model)");
   cal->add_flag("--json", cal_opts->json, "Print one JSON object");

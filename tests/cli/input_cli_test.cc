@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -232,6 +233,21 @@ TEST_F(InputCli, SeedsAreReadWholeNeverWrapped) {
   const test::CommandResult max = test::Run(kShc + " fly " + Path("s.toml") + " --seed 18446744073709551615");
   EXPECT_EQ(max.exit_code, 0) << max.err;
   EXPECT_NE(max.out.find("seed 18446744073709551615"), std::string::npos) << max.out;
+}
+
+TEST_F(InputCli, CalibrateOptionsHaveNoSentinelValues) {
+  // Before: -1 and nan meant "not given", so `--margin nan` silently calibrated with 1.25.
+  WriteFile(Path("s.toml"), Spec());
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"--margin nan", "--margin: must be in [1, 1e6]"},
+      {"--false-alarm nan", "--false-alarm: must be in (0, 1)"},
+      {"--duration nan", "--duration: must be in (0, 3600] s"},
+      {"--flights -1", "--flights: must be in [1, 100000]"}};
+  for (const auto& [option, message] : cases) {
+    const test::CommandResult r = test::Run(kShc + " fdd calibrate " + Path("s.toml") + " " + option);
+    EXPECT_EQ(r.exit_code, 2) << option << ": " << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+  }
 }
 
 }  // namespace
