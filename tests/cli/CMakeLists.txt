@@ -4,7 +4,9 @@ add_dependencies(cli_model_test shc)
 shc_add_test(cli_report_test SOURCES report_cli_test.cc DEPS nlohmann_json::nlohmann_json SQLite::SQLite3 shc_test_support LABELS cli)
 target_compile_definitions(cli_report_test PRIVATE SHC_CLI="$<TARGET_FILE:shc>")
 add_dependencies(cli_report_test shc)
-shc_add_test(cli_campaign_test SOURCES campaign_cli_test.cc DEPS nlohmann_json::nlohmann_json SQLite::SQLite3 shc_test_support LABELS cli TIMEOUT 300)
+# 600 s: on a heavily loaded machine (load 15 on 2 cores) LmiDesignsAreIdenticalInEveryProcess alone
+# took 154 s and the whole binary passed 300 s (scripts/test, 2026-12-19).
+shc_add_test(cli_campaign_test SOURCES campaign_cli_test.cc DEPS nlohmann_json::nlohmann_json SQLite::SQLite3 shc_test_support LABELS cli TIMEOUT 600)
 target_compile_definitions(cli_campaign_test PRIVATE SHC_CLI="$<TARGET_FILE:shc>")
 add_dependencies(cli_campaign_test shc)
 shc_add_test(cli_fdd_test SOURCES fdd_cli_test.cc DEPS nlohmann_json::nlohmann_json shc_test_support LABELS cli TIMEOUT 300)

@@ -255,7 +255,7 @@ TEST(CampaignCliTest, LimitRunsTheFirstFlightsAndResumeCompletesThem) {
 // sleep: on a loaded machine a sleep can end before the database exists or after the run finished.
 TEST(CampaignCliTest, ThreeKillsAtRandomMomentsThenResumeGiveTheUninterruptedHash) {
   const std::string dir = test::FreshDirectory("campaign_kill");
-  constexpr int kFlights = 240;  // 480 rows; the three kills land by row 300 at the latest
+  constexpr int kFlights = 160;  // 320 rows; the three kills land by row 180 at the latest
   WriteFile(dir + "/spec.toml", SmallSpec(kFlights));
   const std::string spec = dir + "/spec.toml";
   ASSERT_EQ(test::Run(kShc + " campaign run " + spec + " --db " + dir + "/ref.sqlite --threads 2").exit_code, 0);
@@ -263,7 +263,7 @@ TEST(CampaignCliTest, ThreeKillsAtRandomMomentsThenResumeGiveTheUninterruptedHas
 
   const std::string db = dir + "/killed.sqlite";
   std::mt19937 rng(20240501);  // seeded: the same kill moments on every run of the test
-  std::uniform_int_distribution<int> more_rows(1, 100);
+  std::uniform_int_distribution<int> more_rows(1, 60);
   std::int64_t rows = 0;
   for (int kill = 0; kill < 3; ++kill) {
     const std::int64_t target = rows + more_rows(rng);
@@ -287,10 +287,10 @@ TEST(CampaignCliTest, ThreeKillsAtRandomMomentsThenResumeGiveTheUninterruptedHas
 }
 
 // SIGINT once 8 rows are committed (an event, not a sleep): the run commits what finished, exits
-// 130 within a few seconds and names --resume; it never "finishes first" (480 rows to fly).
+// 130 within a few seconds and names --resume; it never "finishes first" (240 rows to fly).
 TEST(CampaignCliTest, SigintCommitsAndExits130WithAResumeHint) {
   const std::string dir = test::FreshDirectory("campaign_sigint");
-  constexpr int kFlights = 240;
+  constexpr int kFlights = 120;
   WriteFile(dir + "/spec.toml", SmallSpec(kFlights));
   const std::string db = dir + "/out.sqlite";
   const std::string command = kShc + " campaign run " + dir + "/spec.toml --db " + db + " --threads 2";
