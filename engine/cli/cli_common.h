@@ -4,6 +4,7 @@
 ///   0 success · 1 internal failure · 2 bad input (names file, field, rule) · 3 a --require'd gate failed
 
 #include <memory>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -71,6 +72,13 @@ void CheckOutputsOrThrow(const std::vector<io::OutputTarget>& outputs, const std
 /// whole command; its notes (a stale lock taken over, an unfinished creation removed) go to
 /// stderr. InputError naming the holder if another process holds it.
 std::shared_ptr<io::WriterLock> LockDatabaseOrThrow(const std::string& db);
+/// A command-line integer written in full: decimal digits with an optional leading '-', inside
+/// [min, max]. No exponent, fraction, sign wrap-around or saturation ("-1", "1e23" and "2^64" are
+/// not seeds). @throws InputError naming `key` and the rule.
+std::int64_t ParseIntegerOrThrow(const std::string& text, const std::string& key, std::int64_t min,
+                                 std::int64_t max);
+/// As ParseIntegerOrThrow for [0, 2⁶⁴ − 1] (seeds); a '-' is rejected.
+std::uint64_t ParseUnsignedOrThrow(const std::string& text, const std::string& key);
 
 /// Eigen matrix → JSON array of rows.
 template <class M>
