@@ -8,7 +8,12 @@ shc_add_library(campaign
     spec.cc
     runner.cc
     record_json.cc
-  DEPS shc::common Boost::boost shc::shc SQLite::SQLite3 Threads::Threads shc::io shc::fdd_io TBB::tbb
+    stopping.cc
+    adaptive_spec.cc
+    search.cc
+    search_flights.cc
+    search_run.cc
+  DEPS shc::common Boost::boost shc::shc SQLite::SQLite3 Threads::Threads shc::io shc::fdd_io TBB::tbb NLopt::nlopt
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 # The MPI driver (shc campaign run --mpi): a separate library, so only it and shc see MPI.

@@ -1049,6 +1049,8 @@ Result<CampaignSpec> ParseCampaignSpec(const std::string& text, const std::strin
     r.Finish();
   }
   ReadWorldSections(&top, &spec);
+  for (const char* name : kAdaptiveSections) top.Get(name, false);  // read by adaptive_spec.cc
+  ReadAdaptiveSections(text, file, &spec, &errors);
   top.Finish();
   if (errors.empty()) {
     for (Diagnostic d : ValidateDesign(spec.design, static_cast<std::uint64_t>(spec.flights), DimsOf(spec))) {

@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/campaign/adaptive_spec.h"
 #include "engine/campaign/design.h"
 #include "engine/campaign/dispersion.h"
 #include "engine/common/result.h"
@@ -145,6 +146,8 @@ struct CampaignSpec {
   /// Diagnoser configuration with the [fdd] overrides applied: on DiagnoserOptions{} after
   /// LoadCampaignSpec, on the model's fdd::DefaultDiagnoserOptions after LoadCampaign.
   fdd::DiagnoserOptions fdd_options;
+  /// [stopping], [search]: how the campaign is flown or searched (adaptive_spec.h); not hashed.
+  AdaptiveSpec adaptive;
 };
 
 /// Reads and validates a spec file. Paths (model, lnn_weights) are resolved against the spec's

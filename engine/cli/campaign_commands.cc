@@ -26,6 +26,7 @@
 #include "engine/cli/campaign_context.h"
 #include "engine/cli/cli_common.h"
 #include "engine/cli/flight_plot.h"
+#include "engine/cli/stopping_run.h"
 #include "engine/control/controller_library.h"
 #include "engine/control/helicopter_synthesis.h"
 #include "engine/common/version.h"
@@ -145,6 +146,8 @@ struct RunCliOptions {
   bool progress = false;
   std::string batch_rows = "256";
   bool mpi = false;
+  std::string until;  // a stopping rule (engine/campaign/stopping.h) when until_given
+  bool until_given = false;
 };
 
 campaign::Slice ParseSlice(const RunCliOptions& o) {
@@ -205,6 +208,7 @@ int RunRun(const RunCliOptions& o, int mpi_ranks = 0) {
   if (o.threads < 0 || o.threads > 1024) bad.push_back({"", 0, 0, "--threads", "must be in [0, 1024]"});
   const auto batch_rows = static_cast<std::size_t>(ParseIntegerOrThrow(o.batch_rows, "--batch-rows", 1, 1000000));
   if (!bad.empty()) throw InputError(bad);
+  const std::optional<campaign::StoppingSpec> stopping = StoppingOrThrow(c, o.until, o.until_given, slice);
   // One writer per database, before anything is written and held to the end: a second run on
   // it is refused here, at once, naming the holder.
   const std::shared_ptr<io::WriterLock> lock = LockDatabaseOrThrow(o.db);
@@ -247,7 +251,7 @@ int RunRun(const RunCliOptions& o, int mpi_ranks = 0) {
     options.on_progress = [tty](const campaign::Progress& p) { PrintProgress(p, tty); };
     options.progress_interval_s = tty ? 0.5 : 5.0;
   }
-  Result<campaign::RunSummary> run = campaign::RunCampaign(c, context, store.get(), options);
+  Result<campaign::RunSummary> run = RunCampaignWithStopping(c, context, store.get(), options, stopping);
   if (options.on_progress && tty) std::fputc('\n', stderr);
   if (!run.ok()) {
     std::fputs(FormatDiagnostics(run.errors()).c_str(), stderr);
@@ -589,6 +593,9 @@ void RegisterCampaignCommands(CLI::App& app) {
   run_cmd->add_flag("--progress", run->progress, "Progress on stderr even when it is not a terminal");
   run_cmd->add_option("--batch-rows", run->batch_rows, "Rows per committed transaction, in [1, 1000000]")
       ->default_val("256");
+  run_cmd->add_option("--until", run->until, "Stop at the first batch boundary where RULE holds, e.g. "
+                      "\"halfwidth(P(survive), arm=shc) <= 0.01\" (docs/adaptive.md); replaces [stopping] rule")
+      ->each([run](const std::string&) { run->until_given = true; });
   run_cmd->add_flag("--mpi", run->mpi,
                     "Run under mpirun/srun: rank 0 writes --db, the other ranks fly the tasks it hands out "
                     "(docs/SCALING.md)");

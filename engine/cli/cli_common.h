@@ -99,5 +99,6 @@ void RegisterSynthCommands(CLI::App& app);  // synth
 void RegisterFddCommands(CLI::App& app);    // lnn train, fdd calibrate
 void RegisterCampaignStoreCommands(CLI::App& app);  // campaign hash | merge
 void RegisterCampaignCommands(CLI::App& app);       // campaign check | run, fly, replay
+void RegisterSearchCommands(CLI::App& app);         // campaign search (after RegisterCampaignCommands)
 
 }  // namespace shc::cli

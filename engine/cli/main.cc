@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   RegisterReportCommands(app);
   RegisterCampaignStoreCommands(app);
   RegisterCampaignCommands(app);
+  RegisterSearchCommands(app);
   RegisterSynthCommands(app);
   RegisterFddCommands(app);
 

@@ -17,3 +17,5 @@ else()
   shc_add_test(campaign_record_fields_test SOURCES record_fields_test.cc
     DEPS shc::campaign SQLite::SQLite3 nlohmann_json::nlohmann_json shc_test_support LABELS unit)
 endif()
+shc_add_test(campaign_search_test SOURCES search_test.cc DEPS shc::campaign LABELS unit)
+shc_add_test(campaign_search_boundary_test SOURCES search_boundary_test.cc DEPS shc::campaign LABELS scenario TIMEOUT 900)
