@@ -20,6 +20,7 @@
 #include <tbb/task_group.h>
 
 #include "engine/common/check.h"
+#include "engine/common/tsan.h"
 #include "engine/planning/path.h"
 
 namespace shc::campaign {
@@ -475,7 +476,10 @@ Result<RunSummary> RunCampaign(const Campaign& campaign, const FlightContext& co
   // Cancelled on a stop request or a writer failure, so that TBB stops splitting the range too:
   // without it the remaining (up to 2³¹) tasks would each be scheduled only to return at once.
   tbb::task_group_context work;
-  auto body = [&](const tbb::blocked_range<std::int64_t>& range) {
+  tsan::ParallelHandoff handoff;  // what TBB's scheduler orders, made visible to ThreadSanitizer
+  auto body = [&](const tbb::blocked_range<std::int64_t>& tbb_range) {
+    const tsan::ParallelHandoff::Body in_loop(handoff);
+    const tbb::blocked_range<std::int64_t> range = tsan::ReadTbbOwned(tbb_range);
     for (std::int64_t task = range.begin(); task != range.end(); ++task) {
       if (stopped() || writer_failed.load()) {
         work.cancel_group_execution();
@@ -515,8 +519,10 @@ Result<RunSummary> RunCampaign(const Campaign& campaign, const FlightContext& co
       // Grain 1, simple partitioner: a flight costs tens of ms, so scheduling overhead is nil and a
       // stop request is seen after at most one flight per worker.
       if (stopped()) return;  // a signal during the set-up: fly nothing
+      handoff.Start();
       tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, summary.tasks, 1), body, tbb::simple_partitioner(),
                         work);
+      handoff.Finish();
     });
   }
   const Status closed = writer.Close();
