@@ -6,9 +6,10 @@ shc_add_library(campaign
     flight_row.cc
     batch_writer.cc
     spec.cc
+    spec_fields.cc
     runner.cc
     record_json.cc
-  DEPS shc::common Boost::boost shc::shc SQLite::SQLite3 Threads::Threads shc::io shc::fdd_io TBB::tbb
+  DEPS shc::common Boost::boost shc::shc SQLite::SQLite3 Threads::Threads shc::io shc::model_io shc::fdd_io TBB::tbb
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 # The MPI driver (shc campaign run --mpi): a separate library, so only it and shc see MPI.

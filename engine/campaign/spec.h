@@ -1,8 +1,9 @@
 #pragma once
 /// @file
 /// Campaign specs (docs/design.md §5): a strict TOML file that says which flights a campaign flies, and
-/// the mapping of flight i to its shc::FlightSpec. The format is documented key by key in
-/// schemas/campaign.schema.json and in the comment block at the top of every shipped spec.
+/// the mapping of flight i to its shc::FlightSpec. The format is listed once, key by key, in
+/// spec_fields.h (VisitCampaignSpec); docs/campaign-format.md and schemas/campaign.schema.json are
+/// tested against that list (CampaignSpecKeys).
 ///
 /// Loading (error channel 2): every unknown key, wrong type, out-of-range value, bad dispersion
 /// and unreadable file is one Diagnostic with file:line:column, the dotted key and the rule; all
@@ -31,6 +32,7 @@
 
 #include "engine/campaign/design.h"
 #include "engine/campaign/dispersion.h"
+#include "engine/common/names.h"
 #include "engine/common/result.h"
 #include "engine/fdd/diagnoser.h"
 #include "engine/fdd/lnn.h"
@@ -41,6 +43,9 @@ namespace shc::campaign {
 
 /// Which flights keep a time series in the `trace` table.
 enum class TracePolicy { kNone, kFailures, kFirst, kAll };
+inline constexpr std::array<NamedValue<TracePolicy>, 4> kTracePolicyNames{{
+    {TracePolicy::kNone, "none"}, {TracePolicy::kFailures, "failures"}, {TracePolicy::kFirst, "first"},
+    {TracePolicy::kAll, "all"}}};
 const char* ToString(TracePolicy policy);
 
 struct TraceSpec {
@@ -108,6 +113,8 @@ struct SensorErrorSpec {
 ///       and ISBP references (shc::UseControllerLibrary);
 ///  lqr: plain DARE gains of the extended system with references every reference_spacing_m.
 enum class ControllerMode { kLmi, kLqr };
+inline constexpr std::array<NamedValue<ControllerMode>, 2> kControllerModeNames{{
+    {ControllerMode::kLmi, "lmi"}, {ControllerMode::kLqr, "lqr"}}};
 const char* ToString(ControllerMode mode);
 
 struct CampaignSpec {
@@ -160,6 +167,23 @@ Result<CampaignSpec> ParseCampaignSpec(const std::string& text, const std::strin
 std::string ResolvedSpecJson(const CampaignSpec& spec, int indent = -1);
 /// FNV-1a 64 of ResolvedSpecJson(spec) (16 hex digits).
 std::string SpecHash(const CampaignSpec& spec);
+
+/// One key of the spec format, from the field list (spec_fields.h): what docs/campaign-format.md
+/// documents and schemas/campaign.schema.json describes.
+struct SpecKey {
+  std::string key;            ///< dotted key ("fault.lambda"); a table is a key of type "table"
+  std::string type;           ///< table, number, integer, string, name, names, dispersion, path, ...
+  std::string rule;           ///< "in [0, 1]", "one of mc, lhs, sobol", ... ("" for a table)
+  std::string default_value;  ///< the default as JSON text; "" for a required key or a table
+  std::string doc;
+  bool required = false;
+  /// A key that stands for a family ("plant.<section>.<parameter>"): its members.
+  std::vector<std::string> members;
+};
+/// Every table and key of the format, in the field list's order.
+std::vector<SpecKey> CampaignSpecKeys();
+/// The reference table of docs/campaign-format.md, generated from CampaignSpecKeys().
+std::string CampaignSpecKeysMarkdown();
 
 /// Coordinates the spec's design needs.
 DesignDims DimsOf(const CampaignSpec& spec);

@@ -1,5 +1,5 @@
-add_executable(shc main.cc cli_common.cc model_commands.cc synth_commands.cc campaign_store_commands.cc campaign_commands.cc campaign_context.cc flight_plot.cc)
-target_link_libraries(shc PRIVATE shc::control shc::planning shc::campaign shc::io shc::model shc::common CLI11::CLI11 nlohmann_json::nlohmann_json)
+add_executable(shc main.cc cli_common.cc model_commands.cc synth_commands.cc campaign_store_commands.cc campaign_check_command.cc campaign_run_command.cc fly_command.cc replay_command.cc flight_output.cc campaign_context.cc flight_plot.cc)
+target_link_libraries(shc PRIVATE shc::control shc::planning shc::campaign shc::io shc::model_io shc::model shc::common CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(shc PRIVATE SHC_DATA_DIR="${PROJECT_SOURCE_DIR}")
 shc_target_defaults(shc)
 target_sources(shc PRIVATE report_commands.cc)

@@ -1,4 +1,4 @@
-// shc campaign hash <db> | shc campaign merge <db>... -o <out>
+// shc campaign hash <db> | shc campaign merge <db>... -o <out> | shc campaign keys
 // (`campaign run` and `campaign check` live in their own file and share the `campaign` subcommand.)
 
 #include <cstdio>
@@ -6,21 +6,12 @@
 #include <string>
 #include <vector>
 
+#include "engine/campaign/spec.h"
 #include "engine/campaign/store.h"
 #include "engine/cli/cli_common.h"
 
 namespace shc::cli {
 namespace {
-
-// The `campaign` subcommand, whoever registered it first.
-CLI::App* GetOrAddCampaignCommand(CLI::App& app) {
-  const std::vector<CLI::App*> found =
-      app.get_subcommands([](CLI::App* sub) { return sub->get_name() == "campaign"; });
-  if (!found.empty()) return found.front();
-  CLI::App* campaign = app.add_subcommand("campaign", "Run, check, hash and merge fault campaigns");
-  campaign->require_subcommand(1);
-  return campaign;
-}
 
 struct HashOptions {
   std::string database;
@@ -64,6 +55,11 @@ void RegisterCampaignStoreCommands(CLI::App& app) {
   merge->add_option("inputs", merge_options->inputs, "Shard databases (.sqlite)")->required();
   merge->add_option("-o,--output", merge_options->output, "New database to write (must not exist)")->required();
   merge->callback([merge_options] { RunMerge(*merge_options); });
+
+  CLI::App* keys = campaign->add_subcommand(
+      "keys", "Print every key of the campaign spec format with its type, rule, default and meaning "
+              "(the table of docs/campaign-format.md, from the spec's field list)");
+  keys->callback([] { std::fputs(campaign::CampaignSpecKeysMarkdown().c_str(), stdout); });
 }
 
 }  // namespace shc::cli

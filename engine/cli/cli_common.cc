@@ -1,6 +1,7 @@
 #include "engine/cli/cli_common.h"
 
 #include <cstdio>
+#include <cstdlib>
 #include <charconv>
 #include <filesystem>
 
@@ -45,8 +46,8 @@ void UseOneBlasThread() {
   if (const auto set = reinterpret_cast<SetThreads>(::dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set(1);
 }
 
-io::ModelFile LoadModelOrThrow(const std::string& path) {
-  Result<io::ModelFile> r = io::LoadModelFile(path);
+model_io::ModelFile LoadModelOrThrow(const std::string& path) {
+  Result<model_io::ModelFile> r = model_io::LoadModelFile(path);
   if (!r.ok()) throw InputError(r.errors());
   return std::move(r).value();
 }
@@ -97,6 +98,21 @@ std::shared_ptr<io::WriterLock> LockDatabaseOrThrow(const std::string& db) {
   if (!lock.ok()) throw InputError(lock.errors());
   for (const std::string& note : lock.value()->notes()) std::fprintf(stderr, "note: %s: %s\n", db.c_str(), note.c_str());
   return std::move(lock).value();
+}
+
+void ExitIfNotOk(int code) {
+  if (code == kExitOk) return;
+  std::fflush(nullptr);
+  std::exit(code);
+}
+
+CLI::App* GetOrAddCampaignCommand(CLI::App& app) {
+  const std::vector<CLI::App*> found =
+      app.get_subcommands([](CLI::App* sub) { return sub->get_name() == "campaign"; });
+  if (!found.empty()) return found.front();
+  CLI::App* campaign = app.add_subcommand("campaign", "Run, check, hash, merge and describe fault campaigns");
+  campaign->require_subcommand(1);
+  return campaign;
 }
 
 }  // namespace shc::cli

@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/common/result.h"
-#include "engine/io/model_file.h"
+#include "engine/model_io/model_file.h"
 #include "engine/io/output_path.h"
 #include "engine/io/writer_lock.h"
 
@@ -58,7 +58,7 @@ std::string BlasLibraryDescription();
 void UseOneBlasThread();
 
 /// Loads a model file or throws InputError with all its diagnostics.
-io::ModelFile LoadModelOrThrow(const std::string& path);
+model_io::ModelFile LoadModelOrThrow(const std::string& path);
 
 /// Writes a file atomically or throws InputError naming the path.
 void WriteOutput(const std::string& path, const std::string& content);
@@ -93,11 +93,21 @@ nlohmann::json MatrixToJson(const M& m) {
 }
 
 /// Subcommand registration, one per file.
+/// CLI11 callbacks return nothing: a finished command's non-zero exit code (every resource of the
+/// command already released) leaves through std::exit, which flushes stdio.
+void ExitIfNotOk(int code);
+
+/// The `campaign` subcommand, whoever registers it first (check and run, hash and merge, keys).
+CLI::App* GetOrAddCampaignCommand(CLI::App& app);
+
 void RegisterModelCommands(CLI::App& app);
 void RegisterReportCommands(CLI::App& app);  // report
 void RegisterSynthCommands(CLI::App& app);  // synth
 void RegisterFddCommands(CLI::App& app);    // lnn train, fdd calibrate
 void RegisterCampaignStoreCommands(CLI::App& app);  // campaign hash | merge
-void RegisterCampaignCommands(CLI::App& app);       // campaign check | run, fly, replay
+void RegisterCampaignCheckCommand(CLI::App& app);   // campaign check
+void RegisterCampaignRunCommand(CLI::App& app);     // campaign run (threads or MPI)
+void RegisterFlyCommand(CLI::App& app);             // fly
+void RegisterReplayCommand(CLI::App& app);          // replay
 
 }  // namespace shc::cli

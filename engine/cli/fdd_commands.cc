@@ -48,7 +48,7 @@ fdd_io::LnnTrainingSpec LoadSpecOrThrow(const std::string& path) {
 }
 
 // Model of the spec, trimmed, with the hover LQR: the setup of every FDD flight.
-fdd::FddFlightSetup SetupOrThrow(const fdd_io::LnnTrainingSpec& spec, io::ModelFile* model) {
+fdd::FddFlightSetup SetupOrThrow(const fdd_io::LnnTrainingSpec& spec, model_io::ModelFile* model) {
   *model = LoadModelOrThrow(spec.model_path);
   const fdd::HoverLqrResult lqr = fdd::SolveHoverLqr(model->params);
   if (!lqr.ok) throw InputError(std::vector<Diagnostic>{{spec.model_path, 0, 0, "", lqr.message}});
@@ -66,7 +66,7 @@ struct TrainOptions {
 void RunTrain(const TrainOptions& o) {
   const fdd_io::LnnTrainingSpec spec = LoadSpecOrThrow(o.spec);
   CheckOutputsOrThrow({{"-o", o.output}}, {o.spec, spec.model_path});
-  io::ModelFile model;
+  model_io::ModelFile model;
   const fdd::FddFlightSetup setup = SetupOrThrow(spec, &model);
   const fdd::LnnTrainingResult trained = fdd::TrainLnn(setup, spec.options);
 
@@ -222,7 +222,7 @@ void CalibrateOnHover(const CalibrateOptions& o) {
   const fdd_io::LnnTrainingSpec spec = LoadSpecOrThrow(o.spec);
   const fdd_io::CalibrationSettings c = SettingsOrThrow(o, spec.calibration);
 
-  io::ModelFile model;
+  model_io::ModelFile model;
   const fdd::FddFlightSetup setup = SetupOrThrow(spec, &model);
   fdd::LnnWeights weights;  // WSSR does not depend on the weights; the bank runs with them
   std::string weights_hash;

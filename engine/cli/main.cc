@@ -19,7 +19,10 @@ int main(int argc, char** argv) {
   RegisterModelCommands(app);
   RegisterReportCommands(app);
   RegisterCampaignStoreCommands(app);
-  RegisterCampaignCommands(app);
+  RegisterCampaignCheckCommand(app);
+  RegisterCampaignRunCommand(app);
+  RegisterFlyCommand(app);
+  RegisterReplayCommand(app);
   RegisterSynthCommands(app);
   RegisterFddCommands(app);
 

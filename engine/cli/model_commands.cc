@@ -34,14 +34,14 @@ void AddModelOptions(CLI::App* sub, ModelOptions* o) {
   sub->add_flag("--json", o->json, "Print one JSON object");
 }
 
-io::ModelFile Load(const ModelOptions& o) {
+model_io::ModelFile Load(const ModelOptions& o) {
   if (!(o.speed >= 0.0 && o.speed <= kMaxTrimSpeed)) {
     throw InputError("--speed", "must be in [0, 20] m/s, the model's validity (got " + std::to_string(o.speed) + ")");
   }
   return LoadModelOrThrow(o.model_path.empty() ? DefaultModelPath() : o.model_path);
 }
 
-model::TrimResult TrimOrThrow(const io::ModelFile& m, double speed) {
+model::TrimResult TrimOrThrow(const model_io::ModelFile& m, double speed) {
   model::TrimResult t = model::Trim(m.params, speed);
   if (!t.converged) {
     throw std::runtime_error("trim at " + std::to_string(speed) + " m/s did not converge (max residual " +
@@ -92,7 +92,7 @@ nlohmann::json EigenJson(const MatrixXd& a) {
 }
 
 void RunTrim(const ModelOptions& o) {
-  const io::ModelFile m = Load(o);
+  const model_io::ModelFile m = Load(o);
   const model::TrimResult t = TrimOrThrow(m, o.speed);
   nlohmann::json j;
   j["model"] = m.name;
@@ -118,7 +118,7 @@ void RunTrim(const ModelOptions& o) {
 
 void RunLinearize(const ModelOptions& o) {
   using namespace model;
-  const io::ModelFile m = Load(o);
+  const model_io::ModelFile m = Load(o);
   const TrimResult t = TrimOrThrow(m, o.speed);
   const FullLinearModel full = LinearizeFull(m.params, t);
   const DesignModel d = ReduceToDesign(full, m.params.integration.control_period_s);
@@ -203,7 +203,7 @@ void RunStep(const StepOptions& o) {
   std::vector<StepInput> steps;
   for (const std::string& s : o.inputs) steps.push_back(ParseStepInput(s));
   if (!(o.duration > 0.0 && o.duration <= 600.0)) throw InputError("--duration", "must be in (0, 600] s");
-  const io::ModelFile m = Load(o.model);
+  const model_io::ModelFile m = Load(o.model);
   if (o.trace_given) CheckOutputsOrThrow({{"--trace", o.trace}}, {o.model.model_path.empty() ? DefaultModelPath() : o.model.model_path});
   const TrimResult t = TrimOrThrow(m, o.model.speed);
   Plant plant(m.params, t.state, t.servos);

@@ -168,7 +168,7 @@ void RunSynth(const SynthOptions& o) {
     params = c->params;
     model_name = c->model_name;
   } else {
-    const io::ModelFile m = LoadModelOrThrow(o.model_path.empty() ? DefaultModelPath() : o.model_path);
+    const model_io::ModelFile m = LoadModelOrThrow(o.model_path.empty() ? DefaultModelPath() : o.model_path);
     params = m.params;
     model_name = m.name;
   }

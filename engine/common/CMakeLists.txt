@@ -1,5 +1,5 @@
 shc_add_library(common
-  SOURCES result.cc random.cc hash.cc schema_version.cc
+  SOURCES result.cc random.cc hash.cc schema_version.cc range.cc
   DEPS Eigen3::Eigen shc::random123)
 
 # schemas/results.sql is the one source of the results schema, embedded verbatim: the store creates

@@ -69,14 +69,14 @@ struct SpecFields {
   template <class V>
   void Visit(V* v) {
     v->String("model", &model);
-    v->Field("bias", &o->bias, model::Range::Closed(-1.0, 1.0));
-    v->Field("fault_time_s", &o->fault_time_s, model::Range::NonNegative());
-    v->Field("duration_s", &o->duration_s, model::Range::Positive());
-    v->Field("skip_after_onset_s", &o->skip_after_onset_s, model::Range::NonNegative());
+    v->Field("bias", &o->bias, Range::Closed(-1.0, 1.0));
+    v->Field("fault_time_s", &o->fault_time_s, Range::NonNegative());
+    v->Field("duration_s", &o->duration_s, Range::Positive());
+    v->Field("skip_after_onset_s", &o->skip_after_onset_s, Range::NonNegative());
     v->Flag("include_healthy_samples", &o->include_healthy_samples);
-    v->Field("healthy_from_s", &o->healthy_from_s, model::Range::NonNegative());
+    v->Field("healthy_from_s", &o->healthy_from_s, Range::NonNegative());
     v->Flag("robust_loss", &o->robust_loss);
-    v->Field("huber_scale", &o->huber_scale, model::Range::Positive());
+    v->Field("huber_scale", &o->huber_scale, Range::Positive());
     v->Integer("max_iterations", &o->max_iterations, 1, 100000);
   }
 };
@@ -86,9 +86,9 @@ struct CalibrationFields {
   template <class V>
   void Visit(V* v) {
     v->Integer("flights", &c->flights, 1, 100000);
-    v->Field("duration_s", &c->duration_s, model::Range::Positive());
-    v->Field("false_alarm", &c->false_alarm, model::Range{0.0, 1.0 - 1e-12, true});
-    v->Field("margin", &c->margin, model::Range::Closed(1.0, 1e6));
+    v->Field("duration_s", &c->duration_s, Range::Positive());
+    v->Field("false_alarm", &c->false_alarm, Range{0.0, 1.0 - 1e-12, true});
+    v->Field("margin", &c->margin, Range::Closed(1.0, 1e6));
   }
 };
 

@@ -16,6 +16,7 @@
 ///   four kinds of strings, so a dot inside a string or a decimal point (digit.digit) never counts.
 /// No file of the project comes near either limit (the largest spec is 4 kB, the deepest key 3).
 
+#include <array>
 #include <cstddef>
 #include <optional>
 #include <set>
@@ -26,23 +27,38 @@
 #include <toml++/toml.h>
 
 #include "engine/common/result.h"
-#include "engine/model/parameters.h"
+#include "engine/common/range.h"
 
 namespace shc::io {
 
+/// One table of a TOML document, read strictly: every key asked for is marked seen, every broken
+/// rule is a Diagnostic at the value's position (key = prefix + name), and ReportUnknownKeys()
+/// reports the keys nobody asked for. Two ways to use it:
+/// - `Visit` lists (model files, LNN training specs): Field / Integer / Flag / String / Table /
+///   Section, required unless the reader was made with allow_missing;
+/// - hand-written sections (campaign specs): Number / Integer / String with an explicit
+///   `required`, Get / SubTable for values of their own shape, Error for their rules.
 class StrictTomlReader {
  public:
   /// @param allow_missing  true: absent keys keep their defaults (for optional sections).
   StrictTomlReader(const toml::table& table, std::string file, std::string prefix,
                    std::vector<Diagnostic>* errors, bool allow_missing = false);
 
-  void Field(const char* name, double* value, model::Range range);
-  void Integer(const char* name, int* value, int min, int max);
+  void Field(const char* name, double* value, Range range);
+  /// A number (integer or float) inside `range`; absent: required → error, else kept.
+  void Number(const char* name, double* value, Range range, bool required);
+  /// An integer in [min, max] (`required` defaults to !allow_missing).
+  template <class I>
+  void Integer(const char* name, I* value, long long min, long long max, std::optional<bool> required = {}) {
+    long long v = 0;
+    if (IntegerImpl(name, &v, min, max, required)) *value = static_cast<I>(v);
+  }
   void Flag(const char* name, bool* value);
-  /// A non-empty string.
-  void String(const char* name, std::string* value);
+  /// A non-empty string; `allowed`, when not empty, lists the accepted values.
+  void String(const char* name, std::string* value, const std::vector<std::string>& allowed = {},
+              std::optional<bool> required = {});
   template <std::size_t N>
-  void Table(const char* name, std::array<double, N>* values, model::Range range) {
+  void Table(const char* name, std::array<double, N>* values, Range range) {
     TableImpl(name, values->data(), N, range);
   }
   template <class S>
@@ -54,17 +70,29 @@ class StrictTomlReader {
     reader.ReportUnknownKeys();
   }
 
+  /// The value of `name`, marked seen; nullptr when absent (an error too when `required`).
+  const toml::node* Get(const char* name, std::optional<bool> required = {});
+  /// The table `name`; nullptr when absent or not a table (then an error).
+  const toml::table* SubTable(const char* name, std::optional<bool> required = {});
+  /// A 3-vector of numbers inside `range` ([north, east, down] or [x, y, z]); false after an error.
+  bool Vector3(const toml::node* node, const std::string& name, double out[3], Range range,
+               const char* unit = "m");
+
   /// Adds a diagnostic for every key of the table that no accessor asked for.
   void ReportUnknownKeys();
 
-  /// Diagnostic at a node's source position.
-  void Error(const toml::node* node, const std::string& key, const std::string& rule);
+  /// Diagnostic at a node's source position (the table's when null); `name` is relative to the prefix.
+  void Error(const toml::node* node, const std::string& name, const std::string& rule);
+
+  const toml::table& table() const { return table_; }
+  const std::string& file() const { return file_; }
+  const std::string& prefix() const { return prefix_; }
+  std::vector<Diagnostic>* errors() const { return errors_; }
 
  private:
-  const toml::node* Lookup(const char* name);
-  const toml::table* SubTable(const char* name);
-  void TableImpl(const char* name, double* values, std::size_t n, model::Range range);
-  bool CheckRange(const toml::node* node, const char* name, double v, model::Range range);
+  bool IntegerImpl(const char* name, long long* value, long long min, long long max, std::optional<bool> required);
+  void TableImpl(const char* name, double* values, std::size_t n, Range range);
+  bool CheckRange(const toml::node* node, const std::string& name, double v, Range range);
 
   const toml::table& table_;
   std::string file_;
@@ -73,6 +101,12 @@ class StrictTomlReader {
   bool allow_missing_;
   std::set<std::string> seen_;
 };
+
+/// The number a node holds (an integer or a float), nullopt for any other type.
+std::optional<double> TomlNumber(const toml::node& node);
+
+/// "a, b, c" for the allowed values of a rule.
+std::string JoinNames(const std::vector<std::string>& names);
 
 /// "a table", "an array", "a string", "an integer", "a float", "a boolean" or "a date/time".
 const char* TomlTypeName(const toml::node& node);

@@ -1,8 +1,5 @@
 #include "engine/model/parameter_path.h"
 
-#include <charconv>
-#include <cmath>
-
 namespace shc::model {
 namespace {
 
@@ -24,12 +21,6 @@ class Collector {
   std::string prefix_;
 };
 
-std::string Format(double v) {
-  char buffer[32];
-  const auto r = std::to_chars(buffer, buffer + sizeof buffer, v);
-  return std::string(buffer, r.ptr);
-}
-
 }  // namespace
 
 std::vector<ParameterRef> ScalarParameters(HeliParameters* params) {
@@ -44,17 +35,6 @@ std::optional<ParameterRef> FindParameter(HeliParameters* params, std::string_vi
     if (ref.name == dotted_name) return ref;
   }
   return std::nullopt;
-}
-
-bool InRange(const Range& r, double v) {
-  return std::isfinite(v) && (r.min_open ? v > r.min : v >= r.min) && v <= r.max;
-}
-
-std::string DescribeRange(const Range& r) {
-  const bool upper = r.max < 1e300;
-  if (r.min <= -1e300) return upper ? "<= " + Format(r.max) : "finite";
-  if (!upper) return (r.min_open ? "> " : ">= ") + Format(r.min);
-  return std::string(r.min_open ? "in (" : "in [") + Format(r.min) + ", " + Format(r.max) + "]";
 }
 
 }  // namespace shc::model

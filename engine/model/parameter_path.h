@@ -27,9 +27,8 @@ struct ParameterRef {
 std::optional<ParameterRef> FindParameter(HeliParameters* params, std::string_view dotted_name);
 /// Every scalar field, in Visit order.
 std::vector<ParameterRef> ScalarParameters(HeliParameters* params);
-/// True if `value` satisfies `range` (finite, above min — strictly when min_open — and ≤ max).
-bool InRange(const Range& range, double value);
-/// "> 0", "in [a, b]", ... for messages.
-std::string DescribeRange(const Range& range);
+// The range rules live with Range (engine/common/range.h); model::InRange is the same function.
+using shc::DescribeRange;
+using shc::InRange;
 
 }  // namespace shc::model

@@ -5,28 +5,16 @@
 /// the sign resolutions R1–R9 of §6 as switches, and the integration settings.
 ///
 /// One `Visit` per struct lists the fields once; that list drives TOML loading with strict checks
-/// (campaign/model_file.h), hashing and printing. Units are SI unless the name says otherwise.
+/// (model_io/model_file.h), hashing and printing. Units are SI unless the name says otherwise.
 
 #include <array>
 #include <string_view>
 
+#include "engine/common/range.h"
+
 namespace shc::model {
 
-/// Rule a numeric field must satisfy; checked by the loader, reported with the key.
-struct Range {
-  double min;
-  double max;
-  bool min_open;  ///< true: value must be > min (else >= min)
-  /// false for a field added after model hashes were published: it defaults to 0, may be absent
-  /// from a model file, and is left out of the canonical text (model hash) while it is 0, so
-  /// existing models keep their hash and their trained LNN weights.
-  bool required = true;
-  static constexpr Range Positive() { return {0.0, 1e300, true}; }
-  static constexpr Range NonNegative() { return {0.0, 1e300, false}; }
-  static constexpr Range Closed(double lo, double hi) { return {lo, hi, false}; }
-  static constexpr Range Any() { return {-1e300, 1e300, false}; }
-  static constexpr Range Optional(double lo, double hi) { return {lo, hi, false, false}; }
-};
+/// `Range` (engine/common/range.h) is the rule of each numeric field below.
 
 /// Airspeed grid [m/s] of the digitized tail-rotor derivative curves (docs/model.md §5.1).
 inline constexpr int kTailTableSize = 11;

@@ -7,6 +7,7 @@ target_compile_definitions(campaign_store_test PRIVATE SHC_CLI="$<TARGET_FILE:sh
 add_dependencies(campaign_store_test shc)
 shc_add_test(campaign_spec_test SOURCES spec_test.cc DEPS shc::campaign LABELS unit)
 shc_add_test(campaign_spec_schema_test SOURCES spec_schema_test.cc DEPS shc::campaign nlohmann_json::nlohmann_json LABELS unit)
+shc_add_test(campaign_spec_fields_test SOURCES spec_fields_test.cc DEPS shc::campaign nlohmann_json::nlohmann_json LABELS unit)
 shc_add_test(campaign_world_spec_test SOURCES world_spec_test.cc DEPS shc::campaign shc_test_support)
 # The flight record's one field list: results.sql, JSON, MPI wire form and the round trips.
 if(SHC_WITH_MPI)

@@ -1,7 +1,7 @@
 shc_add_test(cli_model_test SOURCES model_cli_test.cc DEPS nlohmann_json::nlohmann_json shc_test_support LABELS cli)
 target_compile_definitions(cli_model_test PRIVATE SHC_CLI="$<TARGET_FILE:shc>")
 add_dependencies(cli_model_test shc)
-shc_add_test(cli_report_test SOURCES report_cli_test.cc DEPS nlohmann_json::nlohmann_json shc::campaign SQLite::SQLite3 shc_test_support LABELS cli)
+shc_add_test(cli_report_test SOURCES report_cli_test.cc DEPS nlohmann_json::nlohmann_json shc::campaign shc::report SQLite::SQLite3 shc_test_support LABELS cli)
 target_compile_definitions(cli_report_test PRIVATE SHC_CLI="$<TARGET_FILE:shc>")
 add_dependencies(cli_report_test shc)
 # 600 s: on a heavily loaded machine (load 15 on 2 cores) LmiDesignsAreIdenticalInEveryProcess alone

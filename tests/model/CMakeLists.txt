@@ -5,5 +5,5 @@ shc_add_test(model_actuators_test SOURCES actuators_test.cc DEPS shc::model shc_
 shc_add_test(model_dynamics_test SOURCES dynamics_test.cc DEPS shc::model shc_test_support LABELS property)
 shc_add_test(model_no_allocation_test SOURCES no_allocation_test.cc DEPS shc::model shc_test_support)
 shc_add_test(model_sensors_test SOURCES sensors_test.cc DEPS shc::model shc_test_support)
-shc_add_test(model_file_test SOURCES model_file_test.cc DEPS shc::io shc::model shc_test_support)
+shc_add_test(model_file_test SOURCES model_file_test.cc DEPS shc::model_io shc::model shc_test_support)
 shc_add_test(model_turbulence_test SOURCES turbulence_test.cc DEPS shc::model shc_test_support LABELS statistical)

@@ -1,6 +1,6 @@
 // Strict model files: the shipped file, and every class of malformed input.
 
-#include "engine/io/model_file.h"
+#include "engine/model_io/model_file.h"
 
 #include <filesystem>
 #include <fstream>
@@ -11,7 +11,7 @@
 #include "engine/model/canonical.h"
 #include "tests/support/compare.h"
 
-namespace shc::io {
+namespace shc::model_io {
 namespace {
 
 std::string WriteTemp(const std::string& name, const std::string& text) {
@@ -102,4 +102,4 @@ TEST(ModelFileTest, MissingFileIsAnError) {
 }
 
 }  // namespace
-}  // namespace shc::io
+}  // namespace shc::model_io

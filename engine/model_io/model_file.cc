@@ -1,11 +1,11 @@
-#include "engine/io/model_file.h"
+#include "engine/model_io/model_file.h"
 
 #include <cstdio>
 #include <cstdlib>
 
 #include "engine/io/toml_reader.h"
 
-namespace shc::io {
+namespace shc::model_io {
 namespace {
 
 struct ModelInfo {
@@ -16,11 +16,11 @@ struct ModelInfo {
 class TomlWriter {
  public:
   explicit TomlWriter(std::string* out) : out_(out) {}
-  void Field(const char* name, double* v, model::Range) { Line(name, Format(*v)); }
+  void Field(const char* name, double* v, Range) { Line(name, Format(*v)); }
   void Integer(const char* name, int* v, int, int) { Line(name, std::to_string(*v)); }
   void Flag(const char* name, bool* v) { Line(name, *v ? "true" : "false"); }
   template <std::size_t N>
-  void Table(const char* name, std::array<double, N>* t, model::Range) {
+  void Table(const char* name, std::array<double, N>* t, Range) {
     std::string s = "[";
     for (std::size_t i = 0; i < N; ++i) s += (i ? ", " : "") + Format((*t)[i]);
     Line(name, s + "]");
@@ -48,14 +48,14 @@ class TomlWriter {
 }  // namespace
 
 Result<ModelFile> LoadModelFile(const std::string& path) {
-  Result<toml::table> parsed = ParseTomlFile(path);
+  Result<toml::table> parsed = io::ParseTomlFile(path);
   if (!parsed.ok()) return parsed.errors();
   const toml::table& root = parsed.value();
   std::vector<Diagnostic> errors;
   ModelFile file;
   file.path = path;
 
-  StrictTomlReader reader(root, path, "", &errors);
+  io::StrictTomlReader reader(root, path, "", &errors);
   // [model] name = "...": identification only.
   ModelInfo info;
   reader.Section("model", &info);
@@ -74,4 +74,4 @@ std::string ModelToToml(const std::string& name, const model::HeliParameters& pa
   return out;
 }
 
-}  // namespace shc::io
+}  // namespace shc::model_io

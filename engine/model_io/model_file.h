@@ -9,7 +9,7 @@
 #include "engine/common/result.h"
 #include "engine/model/parameters.h"
 
-namespace shc::io {
+namespace shc::model_io {
 
 /// The model file's contents: parameters plus its [model] name.
 struct ModelFile {
@@ -24,4 +24,4 @@ Result<ModelFile> LoadModelFile(const std::string& path);
 /// and by tests).
 std::string ModelToToml(const std::string& name, const model::HeliParameters& params);
 
-}  // namespace shc::io
+}  // namespace shc::model_io

@@ -1,0 +1,113 @@
+// The campaign spec is described once (engine/campaign/spec_fields.h): its key list agrees with
+// schemas/campaign.schema.json (every key described, no described key that does not exist), the
+// reference table of docs/campaign-format.md is the one generated from it, and every shipped spec
+// opens with the two-line header that points there.
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "engine/campaign/spec.h"
+
+namespace shc::campaign {
+namespace {
+
+using Json = nlohmann::json;
+
+std::string ReadFile(const std::string& relative) {
+  std::ifstream in(std::string(SHC_SOURCE_DIR) + "/" + relative, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Dotted keys of the schema's objects: "fault" for the table, "fault.lambda" for its key.
+void SchemaKeys(const Json& node, const std::string& prefix, std::set<std::string>* out) {
+  if (!node.contains("properties")) return;
+  for (const auto& [key, value] : node.at("properties").items()) {
+    out->insert(prefix + key);
+    if (value.value("type", "") == "object") SchemaKeys(value, prefix + key + ".", out);
+  }
+}
+
+// The same from the field list; a family (plant.<section>.<parameter>) stands for its members,
+// and their sections ("plant.body", "plant.scale") are objects of the schema.
+std::set<std::string> FieldListKeys() {
+  std::set<std::string> out;
+  for (const SpecKey& k : CampaignSpecKeys()) {
+    if (k.members.empty()) {
+      out.insert(k.key);
+      continue;
+    }
+    for (const std::string& m : k.members) {
+      out.insert(m);
+      for (std::size_t dot = m.find('.'); dot != std::string::npos; dot = m.find('.', dot + 1)) {
+        out.insert(m.substr(0, dot));
+      }
+    }
+  }
+  return out;
+}
+
+std::string Difference(const std::set<std::string>& a, const std::set<std::string>& b) {
+  std::string out;
+  for (const std::string& k : a) {
+    if (b.count(k) == 0) out += " " + k;
+  }
+  return out;
+}
+
+TEST(SpecFieldsTest, TheSchemaDescribesExactlyTheKeysOfTheFieldList) {
+  std::set<std::string> schema;
+  SchemaKeys(Json::parse(ReadFile("schemas/campaign.schema.json")), "", &schema);
+  const std::set<std::string> fields = FieldListKeys();
+  ASSERT_GT(fields.size(), 50u);
+  EXPECT_EQ(Difference(fields, schema), "") << "keys of spec_fields.h that the schema does not describe";
+  EXPECT_EQ(Difference(schema, fields), "") << "keys of the schema that spec_fields.h does not read";
+}
+
+TEST(SpecFieldsTest, TheFormatReferenceIsTheGeneratedTable) {
+  const std::string doc = ReadFile("docs/campaign-format.md");
+  const std::string begin = "<!-- keys: generated from engine/campaign/spec_fields.h -->\n";
+  const std::string end = "<!-- keys: end -->";
+  const std::size_t a = doc.find(begin);
+  const std::size_t b = doc.find(end);
+  ASSERT_NE(a, std::string::npos) << "docs/campaign-format.md has no '" << begin << "'";
+  ASSERT_NE(b, std::string::npos);
+  const std::string table = doc.substr(a + begin.size(), b - a - begin.size());
+  EXPECT_EQ(table, CampaignSpecKeysMarkdown())
+      << "docs/campaign-format.md's key table differs from the field list; the table to paste "
+         "(also printed by `shc campaign keys`):\n"
+      << CampaignSpecKeysMarkdown();
+}
+
+TEST(SpecFieldsTest, EveryKeyHasATypeAndADocLine) {
+  for (const SpecKey& k : CampaignSpecKeys()) {
+    EXPECT_FALSE(k.doc.empty()) << k.key;
+    EXPECT_FALSE(k.type.empty()) << k.key;
+  }
+}
+
+TEST(SpecFieldsTest, ShippedSpecsPointToTheFormatReference) {
+  const std::string header = "# Campaign spec: the format, every key, its rule and default: docs/campaign-format.md.\n"
+                             "# Check with `shc campaign check FILE`.\n";
+  int specs = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(SHC_SOURCE_DIR) + "/campaigns")) {
+    if (e.path().extension() != ".toml") continue;
+    ++specs;
+    const std::string text = ReadFile("campaigns/" + e.path().filename().string());
+    EXPECT_EQ(text.substr(0, header.size()), header) << e.path();
+    EXPECT_EQ(text.find("[campaign]   name (required)"), std::string::npos)
+        << e.path() << " still carries the copied key list";
+  }
+  EXPECT_GE(specs, 6);
+}
+
+}  // namespace
+}  // namespace shc::campaign
