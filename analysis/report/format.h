@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// The layout of the report shared by the Markdown and HTML renderers: sections (with the fixed
-/// ids of kSectionIds), paragraphs, tables of formatted strings and plot specifications, all built
+/// ids of SectionIds()), paragraphs, tables of formatted strings and plot specifications, all built
 /// from the report JSON by one function, so both formats print the same strings. Number format:
 /// proportions and their interval ends with 4 decimals, other values with 4 significant digits,
 /// JSON null as "not measured".
@@ -13,12 +13,6 @@
 #include <nlohmann/json.hpp>
 
 namespace shc::report {
-
-/// Section ids of the HTML (element ids) and Markdown (anchors), in order.
-inline constexpr const char* kSectionIds[] = {
-    "summary",  "detection",     "false-alarm",    "isolation",  "confusion", "outcomes",
-    "conditional-safety", "delay", "identification", "deadline", "recoverability",
-    "stratified", "world-strata", "paired", "convergence",    "roc",        "zero-failure", "gates"};
 
 /// One line (or band) of a plot. `lower`/`upper` empty: no band / error bar.
 struct PlotSeries {
@@ -63,14 +57,19 @@ struct Section {
   std::vector<Block> blocks;
 };
 
-/// The whole document: title line, then the sections of kSectionIds in order.
+/// The whole document: title line, then the sections of SectionIds() in order.
 struct Layout {
   std::string title;
   std::vector<Section> sections;
 };
 
-/// Builds the layout from a report document (report.h), including its `gates` member if set.
+/// Builds the layout from a report document (report.h), including its `gates` member if set: one
+/// function per section, listed in order in format.cc's kSections. The document is read with
+/// .at(), so a key the report does not have throws std::out_of_range (a bug, not bad input).
 Layout LayoutReport(const nlohmann::json& report);
+
+/// Section ids of the HTML (element ids) and Markdown (anchors), in document order.
+std::vector<std::string> SectionIds();
 
 /// "0.9500" for a number with 4 decimals; "not measured" for null.
 std::string FormatProbability(const nlohmann::json& value);

@@ -15,7 +15,7 @@ enum class Format { kHtml, kMarkdown, kJson };
 /// Pretty-printed JSON (2-space indent), newline-terminated; described by schemas/report.schema.json.
 std::string RenderJson(const nlohmann::json& report);
 
-/// GitHub-flavoured Markdown with the sections of kSectionIds as anchored headings; no plots
+/// GitHub-flavoured Markdown with the sections of SectionIds() as anchored headings; no plots
 /// (they are in the HTML).
 std::string RenderMarkdown(const nlohmann::json& report);
 

@@ -208,7 +208,7 @@ TEST_F(ReportCli, HtmlRendersInHeadlessChromium) {
   ASSERT_EQ(test::Run(kShc + " report " + *db_ + " -o " + html_path).exit_code, 0);
   const std::string html = ReadAll(html_path);
 
-  for (const char* id : report::kSectionIds) {
+  for (const std::string& id : report::SectionIds()) {
     EXPECT_NE(html.find(std::string("<section id=\"") + id + "\">"), std::string::npos) << id;
   }
   EXPECT_EQ(html.find("<img"), std::string::npos);
