@@ -64,20 +64,9 @@ constexpr const char* kFlightSql =
     "COALESCE(json_extract(parameters_json, '$.applied.world.w20_m_s'), 0.0) "
     "FROM v_flight_fdd ORDER BY campaign_id, arm, flight_index";
 
-}  // namespace
-
-Result<DatabaseContents> ReadDatabase(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    return std::vector<Diagnostic>{FileError(path, "", "no such results database (not a regular file)")};
-  }
-  // Read-only (immutable where safe): works without write permission and leaves no -wal or
-  // -shm beside the input, accepted or rejected.
-  std::string open_error;
-  sqlite3* raw = io::OpenReadOnlyDatabase(path, &open_error);
-  Db db(raw);
-  if (raw == nullptr) return std::vector<Diagnostic>{FileError(path, "", open_error)};
-
+// The file is an shc results database of a supported schema version whose required columns
+// hold no NULL: its schema version, or the one diagnostic that refuses it.
+Result<int> CheckedSchemaVersion(sqlite3* raw, const std::string& path) {
   std::int64_t application_id = 0;
   std::string error = Query(raw, "PRAGMA application_id", [&](sqlite3_stmt* s) { application_id = Int(s, 0); });
   if (!error.empty()) {
@@ -89,31 +78,25 @@ Result<DatabaseContents> ReadDatabase(const std::string& path) {
         "not an shc results database (PRAGMA application_id is " + std::to_string(application_id) +
             ", expected " + std::to_string(kResultsApplicationId) + ")")};
   }
-  DatabaseContents contents;
-  contents.path = path;
   std::int64_t version = 0;
   error = Query(raw, "PRAGMA user_version", [&](sqlite3_stmt* s) { version = Int(s, 0); });
   if (!error.empty()) return std::vector<Diagnostic>{FileError(path, "user_version", error)};
   const std::string version_problem = SchemaVersionProblem(version, path, kSupportedSchemaVersion);
   if (!version_problem.empty()) return std::vector<Diagnostic>{FileError(path, "user_version", version_problem)};
-  contents.schema_version = static_cast<int>(version);
   // A row with NULL where schemas/results.sql requires a value (a file whose schema was edited)
   // is refused, as hash, merge and replay refuse it, instead of being read as 0.
   for (const char* table : {"campaign", "flight"}) {
     const std::string tampered = io::NullInRequiredColumns(raw, shc::internal::kResultsSchemaSql, table);
     if (!tampered.empty()) return std::vector<Diagnostic>{FileError(path, table, tampered)};
   }
+  return static_cast<int>(version);
+}
 
-  std::vector<Diagnostic> errors;
-  auto check = [&](const std::string& what, const std::string& message) {
-    if (!message.empty()) errors.push_back(FileError(path, what, message));
-  };
-  // One read transaction: every query sees the same snapshot, even while a campaign is still
-  // committing batches to the database (WAL).
-  check("BEGIN", Query(raw, "BEGIN", [](sqlite3_stmt*) {}));
-
-  check("campaign",
-        Query(raw,
+// The campaign rows; a malformed arms list is a diagnostic. Returns the query's error ("" if none).
+std::string ReadCampaignRows(sqlite3* raw, const std::string& path, DatabaseContents* out,
+                             std::vector<Diagnostic>* errors) {
+  DatabaseContents& contents = *out;
+  return Query(raw,
               "SELECT id, name, spec_hash, seed, engine_version, git_sha, model_hash, lnn_hash, "
               "created_at, planned_flights, arms FROM campaign ORDER BY id",
               [&](sqlite3_stmt* s) {
@@ -134,13 +117,16 @@ Result<DatabaseContents> ReadDatabase(const std::string& path) {
                     if (a.is_string()) c.arms.push_back(a.get<std::string>());
                   }
                 } else {
-                  errors.push_back(FileError(path, "campaign.arms",
+                  errors->push_back(FileError(path, "campaign.arms",
                                              "must be a JSON array of arm names (got '" + Text(s, 10) + "')"));
                 }
                 contents.campaigns.push_back(std::move(c));
-              }));
+              });
+}
 
-  check("v_flight_fdd", Query(raw, kFlightSql, [&](sqlite3_stmt* s) {
+// The flight rows of v_flight_fdd with the world columns the report stratifies by.
+std::string ReadFlightRows(sqlite3* raw, DatabaseContents* contents) {
+  return Query(raw, kFlightSql, [&](sqlite3_stmt* s) {
           FlightRow f;
           f.campaign_id = Int(s, 0);
           f.flight_index = Int(s, 1);
@@ -167,10 +153,16 @@ Result<DatabaseContents> ReadDatabase(const std::string& path) {
           f.pre_onset_s = Real(s, 22);
           f.wind_speed_m_s = Real(s, 23);
           f.w20_m_s = Real(s, 24);
-          contents.flights.push_back(std::move(f));
-        }));
+          contents->flights.push_back(std::move(f));
+        });
+}
 
-  auto& views = contents.views;
+// The per-(campaign, arm) counts of the schema's views.
+void ReadViews(sqlite3* raw, const std::string& path, DatabaseContents* contents, std::vector<Diagnostic>* errors) {
+  auto check = [&](const std::string& what, const std::string& message) {
+    if (!message.empty()) errors->push_back(FileError(path, what, message));
+  };
+  auto& views = contents->views;
   auto key = [](sqlite3_stmt* s) { return std::make_pair(Int(s, 0), Text(s, 1)); };
   check("v_detection", Query(raw, "SELECT campaign_id, arm, k, n, missed FROM v_detection",
                              [&](sqlite3_stmt* s) {
@@ -211,24 +203,60 @@ Result<DatabaseContents> ReadDatabase(const std::string& path) {
         Query(raw, "SELECT campaign_id, arm, detection_delay_s FROM v_detection_delay ORDER BY campaign_id, arm, flight_index",
               [&](sqlite3_stmt* s) { views[key(s)].detection_delays_s.push_back(Real(s, 2)); }));
 
-  Query(raw, "COMMIT", [](sqlite3_stmt*) {});  // ends the read transaction; nothing was written
+}
 
-  if (errors.empty() && contents.campaigns.empty()) {
-    errors.push_back(FileError(path, "campaign", "the database has no campaign row"));
-  }
-  // Every flight must belong to a campaign row (the schema's REFERENCES is not enforced by SQLite
-  // without PRAGMA foreign_keys).
+// Every flight must belong to a campaign row (the schema's REFERENCES is not enforced by SQLite
+// without PRAGMA foreign_keys).
+void CheckFlightsHaveCampaigns(const std::string& path, const DatabaseContents& contents,
+                               std::vector<Diagnostic>* errors) {
   std::set<std::int64_t> ids;
   for (const CampaignRow& c : contents.campaigns) ids.insert(c.id);
   for (const FlightRow& f : contents.flights) {
     if (ids.count(f.campaign_id) == 0) {
-      errors.push_back(FileError(path, "flight.campaign_id",
+      errors->push_back(FileError(path, "flight.campaign_id",
                                  "flight " + std::to_string(f.flight_index) + " (arm " + f.arm +
                                      ") refers to campaign " + std::to_string(f.campaign_id) +
                                      ", which has no campaign row"));
       break;
     }
   }
+}
+
+}  // namespace
+
+Result<DatabaseContents> ReadDatabase(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    return std::vector<Diagnostic>{FileError(path, "", "no such results database (not a regular file)")};
+  }
+  // Read-only (immutable where safe): works without write permission and leaves no -wal or
+  // -shm beside the input, accepted or rejected.
+  std::string open_error;
+  sqlite3* raw = io::OpenReadOnlyDatabase(path, &open_error);
+  Db db(raw);
+  if (raw == nullptr) return std::vector<Diagnostic>{FileError(path, "", open_error)};
+  Result<int> version = CheckedSchemaVersion(raw, path);
+  if (!version.ok()) return version.errors();
+  DatabaseContents contents;
+  contents.path = path;
+  contents.schema_version = version.value();
+
+  std::vector<Diagnostic> errors;
+  auto check = [&](const std::string& what, const std::string& message) {
+    if (!message.empty()) errors.push_back(FileError(path, what, message));
+  };
+  // One read transaction: every query sees the same snapshot, even while a campaign is still
+  // committing batches to the database (WAL).
+  check("BEGIN", Query(raw, "BEGIN", [](sqlite3_stmt*) {}));
+  check("campaign", ReadCampaignRows(raw, path, &contents, &errors));
+  check("v_flight_fdd", ReadFlightRows(raw, &contents));
+  ReadViews(raw, path, &contents, &errors);
+  Query(raw, "COMMIT", [](sqlite3_stmt*) {});  // ends the read transaction; nothing was written
+
+  if (errors.empty() && contents.campaigns.empty()) {
+    errors.push_back(FileError(path, "campaign", "the database has no campaign row"));
+  }
+  CheckFlightsHaveCampaigns(path, contents, &errors);
   if (!errors.empty()) return errors;
   return contents;
 }

@@ -99,6 +99,17 @@ std::string Id(std::string s) {
   return s;
 }
 
+// A plot with its id, kind, title and axis labels (the other fields at their defaults).
+PlotSpec MakePlot(std::string id, PlotSpec::Kind kind, std::string title, std::string x_label, std::string y_label) {
+  PlotSpec plot;
+  plot.id = std::move(id);
+  plot.kind = kind;
+  plot.title = std::move(title);
+  plot.x_label = std::move(x_label);
+  plot.y_label = std::move(y_label);
+  return plot;
+}
+
 PlotSeries ConvergenceSeries(const std::string& title, const json& points) {
   PlotSeries s;
   s.title = title;
@@ -182,17 +193,17 @@ void LayoutSummary(const json& report, Section* x) {
 
 void LayoutDetection(const json& report, Section* x) {
   x->blocks.push_back(Text("P(detect) = detected faulty flights / faulty flights (v_detection); "
-                          "P(missed) = faulty flights never detected / faulty flights."));
+                           "P(missed) = faulty flights never detected / faulty flights."));
   ProportionTables(report, x, "Detection", {{"P(detect)", {"p_detect"}}, {"P(missed)", {"p_missed"}}});
 }
 
 void LayoutFalseAlarm(const json& report, Section* x) {
   const json& campaigns = report.at("campaigns");
   x->blocks.push_back(Text("P(false alarm) per flight = fault-free flights with an alarm / fault-free "
-                          "flights; per flight hour = alarms in fault-free flights / their flight "
-                          "hours (Garwood exact Poisson interval). Without fault-free flights both "
-                          "are not measured. The last table counts alarms before onset over all "
-                          "flights (faulty flights contribute their pre-onset time)."));
+                           "flights; per flight hour = alarms in fault-free flights / their flight "
+                           "hours (Garwood exact Poisson interval). Without fault-free flights both "
+                           "are not measured. The last table counts alarms before onset over all "
+                           "flights (faulty flights contribute their pre-onset time)."));
   ProportionTables(report, x, "False alarms per fault-free flight", {{"P(false alarm)", {"p_false_alarm"}}});
   for (const json& c : campaigns) {
     for (const char* which : {"false_alarm_per_hour", "pre_onset_alarms_all_flights"}) {
@@ -219,8 +230,8 @@ void LayoutFalseAlarm(const json& report, Section* x) {
 
 void LayoutIsolation(const json& report, Section* x) {
   x->blocks.push_back(Text("Isolation accuracy = faulty flights whose isolated actuator is the "
-                          "faulty one / faulty flights (v_isolation); also among detected flights, "
-                          "and the share isolated to a wrong actuator."));
+                           "faulty one / faulty flights (v_isolation); also among detected flights, "
+                           "and the share isolated to a wrong actuator."));
   ProportionTables(report, x, "Isolation",
                     {{"P(correct isolation)", {"p_isolation"}},
                      {"P(correct isolation | detected)", {"p_isolation_given_detected"}},
@@ -230,7 +241,7 @@ void LayoutIsolation(const json& report, Section* x) {
 void LayoutConfusion(const json& report, Section* x) {
   const json& campaigns = report.at("campaigns");
   x->blocks.push_back(Text("Rows: true faulty actuator; columns: isolated actuator (none = nothing "
-                          "isolated). Cell: flights, row share p [Wilson 95 %]."));
+                           "isolated). Cell: flights, row share p [Wilson 95 %]."));
   for (const json& c : campaigns) {
     for (const json& a : c.at("arms")) {
       const json& m = a.at("confusion");
@@ -239,7 +250,8 @@ void LayoutConfusion(const json& report, Section* x) {
       for (std::size_t r = 0; r < m.at("true_actuators").size(); ++r) {
         std::vector<std::string> row{Str(m.at("true_actuators").at(r))};
         for (std::size_t k = 0; k < m.at("isolated_actuators").size(); ++k) {
-          row.push_back(m.at("counts").at(r).at(k).dump() + " (" + ShortProportion(m.at("row_proportions").at(r).at(k)) + ")");
+          row.push_back(m.at("counts").at(r).at(k).dump() + " (" +
+                        ShortProportion(m.at("row_proportions").at(r).at(k)) + ")");
         }
         t.rows.push_back(row);
       }
@@ -265,7 +277,7 @@ void LayoutOutcomes(const json& report, Section* x) {
 
 void LayoutConditionalSafety(const json& report, Section* x) {
   x->blocks.push_back(Text("P(safe | detected) and P(safe | missed) over faulty flights; P(safe) of "
-                          "fault-free flights for reference."));
+                           "fault-free flights for reference."));
   ProportionTables(report, x, "Safety given detection",
                     {{"P(safe | detected)", {"p_safe_given_detected"}},
                      {"P(safe | missed)", {"p_safe_given_missed"}},
@@ -275,8 +287,8 @@ void LayoutConditionalSafety(const json& report, Section* x) {
 void LayoutDelay(const json& report, Section* x) {
   const json& campaigns = report.at("campaigns");
   x->blocks.push_back(Text("t_detect - t_fault [s] of detected faulty flights (v_detection_delay). "
-                          "Type-7 quantiles; the Wilks column is the smallest order statistic that "
-                          "bounds the 0.95 quantile from above with 95 % confidence (needs N >= 59)."));
+                           "Type-7 quantiles; the Wilks column is the smallest order statistic that "
+                           "bounds the 0.95 quantile from above with 95 % confidence (needs N >= 59)."));
   for (const json& c : campaigns) {
     Table t{Prefix(report, c) + "Detection delay [s]", kDistributionHeader, {}};
     for (const json& a : c.at("arms")) t.rows.push_back(DistributionRow(Str(a.at("name")), a.at("detection_delay_s")));
@@ -287,7 +299,7 @@ void LayoutDelay(const json& report, Section* x) {
 void LayoutIdentification(const json& report, Section* x) {
   const json& campaigns = report.at("campaigns");
   x->blocks.push_back(Text("lambda_hat - lambda and bias_hat - bias of faulty flights where both are "
-                          "known (signed and absolute)."));
+                           "known (signed and absolute)."));
   for (const json& c : campaigns) {
     Table t{Prefix(report, c) + "Identification errors", kDistributionHeader, {}};
     for (const json& a : c.at("arms")) {
@@ -304,15 +316,12 @@ void LayoutIdentification(const json& report, Section* x) {
 void LayoutDeadline(const json& report, Section* x) {
   const json& campaigns = report.at("campaigns");
   x->blocks.push_back(Text("P(safe) of detected faulty flights per detection-delay bin, and "
-                          "cumulatively for delay below the bin's upper edge; the delay beyond "
-                          "which P(safe) falls is the detection deadline the FTC can afford."));
+                           "cumulatively for delay below the bin's upper edge; the delay beyond "
+                           "which P(safe) falls is the detection deadline the FTC can afford."));
   for (const json& c : campaigns) {
-    PlotSpec plot;
-    plot.id = Id("deadline-c" + c.at("id").dump());
-    plot.kind = PlotSpec::Kind::kErrorBars;
-    plot.title = Prefix(report, c) + "P(safe) per detection-delay bin (Wilson 95 %)";
-    plot.x_label = "detection delay bin [s]";
-    plot.y_label = "P(safe)";
+    PlotSpec plot = MakePlot(Id("deadline-c" + c.at("id").dump()), PlotSpec::Kind::kErrorBars,
+                             Prefix(report, c) + "P(safe) per detection-delay bin (Wilson 95 %)",
+                             "detection delay bin [s]", "P(safe)");
     plot.unit_y = true;
     bool have_categories = false;
     for (const json& a : c.at("arms")) {
@@ -351,7 +360,7 @@ void LayoutDeadline(const json& report, Section* x) {
 void LayoutRecoverability(const json& report, Section* x) {
   const json& campaigns = report.at("campaigns");
   x->blocks.push_back(Text("P(safe) of faulty flights per actuator over remaining effectiveness "
-                          "lambda (rows) and fault time (columns); cells show k/n."));
+                           "lambda (rows) and fault time (columns); cells show k/n."));
   for (const json& c : campaigns) {
     const json& le = c.at("bins").at("lambda_edges");
     const json& te = c.at("bins").at("fault_time_edges_s");
@@ -372,12 +381,11 @@ void LayoutRecoverability(const json& report, Section* x) {
                 {"lambda \\ t_fault [s]"},
                 {}};
         for (const std::string& l : time_labels) t.header.push_back(l);
-        PlotSpec plot;
-        plot.id = Id("recoverability-c" + c.at("id").dump() + "-" + Str(a.at("name")) + "-" + Str(m.at("actuator")));
-        plot.kind = PlotSpec::Kind::kHeatmap;
-        plot.title = Prefix(report, c) + "arm " + Str(a.at("name")) + ", " + Str(m.at("actuator")) + " actuator: P(safe)";
-        plot.x_label = "fault time [s]";
-        plot.y_label = "lambda";
+        PlotSpec plot = MakePlot(
+            Id("recoverability-c" + c.at("id").dump() + "-" + Str(a.at("name")) + "-" + Str(m.at("actuator"))),
+            PlotSpec::Kind::kHeatmap,
+            Prefix(report, c) + "arm " + Str(a.at("name")) + ", " + Str(m.at("actuator")) + " actuator: P(safe)",
+            "fault time [s]", "lambda");
         plot.x_categories = time_labels;
         plot.y_categories = lambda_labels;
         bool any = false;
@@ -405,8 +413,8 @@ void LayoutRecoverability(const json& report, Section* x) {
 void LayoutStratified(const json& report, Section* x) {
   const json& campaigns = report.at("campaigns");
   x->blocks.push_back(Text("Per stratum actuator x lambda bin x fault-time bin: N, and P(detect), "
-                          "P(correct isolation), P(safe) with Wilson 95 %. Strata with N = 0 are "
-                          "omitted here (they are in the JSON with null rates)."));
+                           "P(correct isolation), P(safe) with Wilson 95 %. Strata with N = 0 are "
+                           "omitted here (they are in the JSON with null rates)."));
   for (const json& c : campaigns) {
     for (const json& a : c.at("arms")) {
       Table t{Prefix(report, c) + "arm " + Str(a.at("name")),
@@ -431,9 +439,9 @@ void LayoutStratified(const json& report, Section* x) {
 void LayoutWorldStrata(const json& report, Section* x) {
   const json& campaigns = report.at("campaigns");
   x->blocks.push_back(Text("Per bin of the flight's steady wind speed and of its turbulence intensity W20 "
-                          "(0 = no turbulence; light 7.7, moderate 15.4, severe 23.2 m/s): N, P(detect) "
-                          "of the faulty flights, P(false alarm) of the fault-free flights and P(safe) of "
-                          "all flights, Wilson 95 %. Still-air flights are in the first bins."));
+                           "(0 = no turbulence; light 7.7, moderate 15.4, severe 23.2 m/s): N, P(detect) "
+                           "of the faulty flights, P(false alarm) of the fault-free flights and P(safe) of "
+                           "all flights, Wilson 95 %. Still-air flights are in the first bins."));
   for (const json& c : campaigns) {
     for (const json& a : c.at("arms")) {
       for (const char* key : {"wind_speed_m_s", "w20_m_s"}) {
@@ -456,9 +464,9 @@ void LayoutWorldStrata(const json& report, Section* x) {
 void LayoutPaired(const json& report, Section* x) {
   const json& campaigns = report.at("campaigns");
   x->blocks.push_back(Text("Pairs are the same flight_index flown in two arms (common random "
-                          "numbers). Exact McNemar test on the discordant pairs (two-sided p); "
-                          "difference P(safe, first) - P(safe, second) with Newcombe's paired 95 % "
-                          "interval."));
+                           "numbers). Exact McNemar test on the discordant pairs (two-sided p); "
+                           "difference P(safe, first) - P(safe, second) with Newcombe's paired 95 % "
+                           "interval."));
   for (const json& c : campaigns) {
     Table t{Prefix(report, c) + "Paired P(safe)",
             {"first", "second", "pairs", "both safe", "only first", "only second", "neither",
@@ -485,16 +493,14 @@ void LayoutPaired(const json& report, Section* x) {
 void LayoutConvergence(const json& report, Section* x) {
   const json& campaigns = report.at("campaigns");
   x->blocks.push_back(Text("Running estimate after the first N flights in flight-index order, with "
-                          "the Wilson 95 % band (log-spaced checkpoints)."));
+                           "the Wilson 95 % band (log-spaced checkpoints)."));
   for (const json& c : campaigns) {
     Table t{Prefix(report, c) + "Final estimates", {"arm", "rate", "N", "p", "Wilson 95 % half-width"}, {}};
     for (const json& a : c.at("arms")) {
-      PlotSpec plot;
-      plot.id = Id("convergence-c" + c.at("id").dump() + "-" + Str(a.at("name")));
-      plot.kind = PlotSpec::Kind::kLines;
-      plot.title = Prefix(report, c) + "arm " + Str(a.at("name")) + ": running estimates (Wilson 95 % band)";
-      plot.x_label = "flights N";
-      plot.y_label = "rate";
+      PlotSpec plot =
+          MakePlot(Id("convergence-c" + c.at("id").dump() + "-" + Str(a.at("name"))), PlotSpec::Kind::kLines,
+                   Prefix(report, c) + "arm " + Str(a.at("name")) + ": running estimates (Wilson 95 % band)",
+                   "flights N", "rate");
       plot.log_x = true;
       plot.unit_y = true;
       for (const char* rate : {"p_detect", "p_false_alarm", "p_safe"}) {
@@ -505,8 +511,10 @@ void LayoutConvergence(const json& report, Section* x) {
         }
         plot.series.push_back(ConvergenceSeries(rate, points));
         const json& last = points.back();
-        t.rows.push_back({Str(a.at("name")), rate, last.at("n").dump(), FormatProbability(last.at("p")),
-                          Printf("%.4f", (last.at("wilson_95").at(1).get<double>() - last.at("wilson_95").at(0).get<double>()) / 2)});
+        t.rows.push_back(
+            {Str(a.at("name")), rate, last.at("n").dump(), FormatProbability(last.at("p")),
+             Printf("%.4f",
+                    (last.at("wilson_95").at(1).get<double>() - last.at("wilson_95").at(0).get<double>()) / 2)});
       }
       if (!plot.series.empty()) x->blocks.push_back(PlotBlock(plot));
     }
@@ -517,15 +525,12 @@ void LayoutConvergence(const json& report, Section* x) {
 void LayoutRoc(const json& report, Section* x) {
   const json& campaigns = report.at("campaigns");
   x->blocks.push_back(Text("Negatives: per-flight WSSR maximum before onset (whole flight if "
-                          "fault-free), all flights; positives: WSSR maximum after onset, faulty "
-                          "flights. A threshold alarms every flight whose maximum reaches it."));
+                           "fault-free), all flights; positives: WSSR maximum after onset, faulty "
+                           "flights. A threshold alarms every flight whose maximum reaches it."));
   for (const json& c : campaigns) {
-    PlotSpec plot;
-    plot.id = Id("roc-c" + c.at("id").dump());
-    plot.kind = PlotSpec::Kind::kLines;
-    plot.title = Prefix(report, c) + "ROC of the WSSR threshold";
-    plot.x_label = "false-positive rate";
-    plot.y_label = "true-positive rate";
+    PlotSpec plot =
+        MakePlot(Id("roc-c" + c.at("id").dump()), PlotSpec::Kind::kLines,
+                 Prefix(report, c) + "ROC of the WSSR threshold", "false-positive rate", "true-positive rate");
     plot.unit_x = true;
     plot.unit_y = true;
     Table t{Prefix(report, c) + "ROC", {"arm", "negatives", "positives", "distinct thresholds", "AUC"}, {}};
@@ -552,12 +557,12 @@ void LayoutRoc(const json& report, Section* x) {
 void LayoutZeroFailure(const json& report, Section* x) {
   const json& campaigns = report.at("campaigns");
   x->blocks.push_back(Text("For every failure-like rate with no event: the one-sided 95 % upper "
-                          "bound 1 - 0.05^(1/n) (Clopper-Pearson for k = 0)."));
+                           "bound 1 - 0.05^(1/n) (Clopper-Pearson for k = 0)."));
   for (const json& c : campaigns) {
     Table t{Prefix(report, c) + "Zero-failure bounds", {"arm", "rate", "n", "upper 95 %", "statement"}, {}};
     for (const json& z : c.at("zero_failure")) {
-      t.rows.push_back({Str(z.at("arm")), Str(z.at("metric")), z.at("n").dump(), Printf("%.4g", z.at("upper_95").get<double>()),
-                        Str(z.at("statement"))});
+      t.rows.push_back({Str(z.at("arm")), Str(z.at("metric")), z.at("n").dump(),
+                        Printf("%.4g", z.at("upper_95").get<double>()), Str(z.at("statement"))});
     }
     if (t.rows.empty()) {
       x->blocks.push_back(Text(Prefix(report, c) + "no failure-like rate without events."));

@@ -333,7 +333,9 @@ void ReadPlantSection(const toml::table& table, const std::string& file, std::ve
   model::HeliParameters defaults;
   std::vector<std::string> order;
   for (const model::ParameterRef& ref : model::ScalarParameters(&defaults)) order.push_back(ref.name);
-  auto rank = [&order](const PlantDispersion& p) { return std::find(order.begin(), order.end(), p.name) - order.begin(); };
+  auto rank = [&order](const PlantDispersion& p) {
+    return std::find(order.begin(), order.end(), p.name) - order.begin();
+  };
   std::stable_sort(out->begin(), out->end(),
                    [&rank](const PlantDispersion& a, const PlantDispersion& b) { return rank(a) < rank(b); });
 }
@@ -396,7 +398,8 @@ class TomlVisitor {
     const toml::table* t = top.SubTable(name);
     if (t == nullptr) return;
     if (info.world) spec_->has_world = true;
-    readers_.emplace_back(*t, top.file(), top.prefix() + name + ".", top.errors(), /*allow_missing=*/true);  // deque: `top` stays valid
+    readers_.emplace_back(*t, top.file(), top.prefix() + name + ".", top.errors(),
+                          /*allow_missing=*/true);  // deque: `top` stays valid
     body();
     readers_.back().ReportUnknownKeys();
     readers_.pop_back();
@@ -604,7 +607,8 @@ class JsonVisitor {
   }
   void Obstacles(const char* name, const std::vector<SphereObstacle>* obstacles, Range, const KeyInfo&) {
     Json j = Json::array();
-    for (const SphereObstacle& o : *obstacles) j.push_back(Json{{"center", Vector3Json(o.center)}, {"radius_m", o.radius_m}});
+    for (const SphereObstacle& o : *obstacles)
+      j.push_back(Json{{"center", Vector3Json(o.center)}, {"radius_m", o.radius_m}});
     Set(name, j);
   }
   void SensorBias(const char* name, const campaign::Dispersion* bias, const std::optional<Vector3d>* axes, Range,
@@ -740,7 +744,8 @@ void CheckPlantAgainstModel(const model::HeliParameters& params, CampaignSpec* s
     SHC_CHECK(ref.has_value()) << p.name;
     p.nominal = *ref->value;
     if (const std::string rule = PlantRule(p, ref->range); !rule.empty()) {
-      errors->push_back(Diagnostic{spec->file, p.line, p.column, std::string(p.scale ? "plant.scale." : "plant.") + p.name,
+      errors->push_back(Diagnostic{spec->file, p.line, p.column,
+                                   std::string(p.scale ? "plant.scale." : "plant.") + p.name,
                                    rule + " (model " + spec->model_path + ")"});
     }
   }

@@ -13,7 +13,8 @@ namespace {
 // FILE.csv -> FILE.sets.csv, FILE -> FILE.sets.csv.
 std::string SetsPath(const std::string& trace) {
   const std::string suffix = ".csv";
-  const bool csv = trace.size() > suffix.size() && trace.compare(trace.size() - suffix.size(), suffix.size(), suffix) == 0;
+  const bool csv =
+      trace.size() > suffix.size() && trace.compare(trace.size() - suffix.size(), suffix.size(), suffix) == 0;
   return (csv ? trace.substr(0, trace.size() - suffix.size()) : trace) + ".sets.csv";
 }
 
@@ -44,8 +45,9 @@ void PrintRecord(const FlightRecord& r, bool json) {
   std::printf("  fdd        detected %s t_alarm %s t_detect %s delay %s false_alarm %s\n",
               r.detected ? "yes" : "no", opt(r.t_alarm).c_str(), opt(r.t_detect).c_str(),
               opt(r.detection_delay_s).c_str(), r.false_alarm ? "yes" : "no");
-  std::printf("  isolation  actuator %s t %s lambda_hat %s bias_hat %s\n", model::ActuatorIndexName(r.isolated_actuator),
-              opt(r.t_isolate).c_str(), opt(r.lambda_hat).c_str(), opt(r.bias_hat).c_str());
+  std::printf("  isolation  actuator %s t %s lambda_hat %s bias_hat %s\n",
+              model::ActuatorIndexName(r.isolated_actuator), opt(r.t_isolate).c_str(), opt(r.lambda_hat).c_str(),
+              opt(r.bias_hat).c_str());
   std::printf("  ftc        max tracking error %s m, final position error %s m, saturated %.2f s\n",
               opt(r.max_tracking_error_m).c_str(), opt(r.final_position_error_m).c_str(), r.time_saturated_s);
   std::printf("  cost       %.1f ms (synthesis %.1f ms)\n", r.wall_ms, r.synthesis_ms);

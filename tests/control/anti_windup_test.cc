@@ -9,9 +9,12 @@
 
 #include "engine/common/random.h"
 #include "engine/control/dare.h"
+#include "tests/support/random_matrix.h"
 
 namespace shc::control {
 namespace {
+
+using test::RandomMatrix;
 
 // Boundary points sampled by the acceptance test.
 constexpr int kBoundarySamples = 100000;
@@ -27,23 +30,27 @@ struct Plant {
   MatrixXd Ah, Bh, Ch;
 };
 
-// 4 states, 2 inputs, 2 outputs: two coupled unstable second-order modes, Euler-discretised
-// at Ts = 0.02 s (open-loop eigenvalues outside the unit circle).
-Plant SmallPlant() {
-  const double ts = 0.02;
+constexpr double kTs = 0.02;  // sample time of the test plants [s]
+
+// 4 states, 2 inputs, 2 outputs: two coupled second-order modes with stiffnesses a21 and a43
+// (unstable for a > 0), Euler-discretised at kTs.
+Plant CoupledPlant(double a21, double a43) {
   MatrixXd Ac(4, 4), Bc(4, 2), Ch(2, 4);
   Ac << 0, 1, 0, 0,
-        1.5, -0.2, 0.3, 0,
+        a21, -0.2, 0.3, 0,
         0, 0, 0, 1,
-        0.2, 0, 2.0, -0.3;
+        0.2, 0, a43, -0.3;
   Bc << 0, 0,
         1.0, 0.2,
         0, 0,
         0.1, 1.0;
   Ch << 1, 0, 0, 0,
         0, 0, 1, 0;
-  return {MatrixXd::Identity(4, 4) + ts * Ac, ts * Bc, Ch};
+  return {MatrixXd::Identity(4, 4) + kTs * Ac, kTs * Bc, Ch};
 }
+
+// Open-loop eigenvalues outside the unit circle.
+Plant SmallPlant() { return CoupledPlant(1.5, 2.0); }
 
 ExtendedSystem SmallSystem() {
   const Plant plant = SmallPlant();
@@ -109,19 +116,8 @@ TEST(AntiWindupTest, Theorem2SmallPlantCertificate) {
 // tolerable is then large compared with the linear region, so with small weights much of S
 // lies beyond the saturation limits and the compensator is what keeps S invariant.
 ExtendedSystem WeaklyUnstableSystem() {
-  const double ts = 0.02;
-  MatrixXd Ac(4, 4), Bc(4, 2), Ch(2, 4);
-  Ac << 0, 1, 0, 0,
-        0.01, -0.2, 0.3, 0,
-        0, 0, 0, 1,
-        0.2, 0, 0.01, -0.3;
-  Bc << 0, 0,
-        1.0, 0.2,
-        0, 0,
-        0.1, 1.0;
-  Ch << 1, 0, 0, 0,
-        0, 0, 1, 0;
-  return BuildExtendedSystem(MatrixXd::Identity(4, 4) + ts * Ac, ts * Bc, Ch, ts);
+  const Plant p = CoupledPlant(0.01, 0.01);
+  return BuildExtendedSystem(p.Ah, p.Bh, p.Ch, kTs);
 }
 
 TEST(AntiWindupTest, SaturatingBoundaryInvariantAndEcSignMatters) {
@@ -220,13 +216,6 @@ TEST(AntiWindupTest, ImpossibleRequestIsInfeasibleSynthesis) {
   std::printf("impossible request: %s (%s)\n", ToString(r.outcome), r.message.c_str());
   // The caller goes on: the plain LQR of the same system is still reported.
   EXPECT_EQ(r.lqr_outcome, DareOutcome::kSuccess);
-}
-
-MatrixXd RandomMatrix(RandomStream& rng, int rows, int cols) {
-  MatrixXd M(rows, cols);
-  for (int j = 0; j < cols; ++j)
-    for (int i = 0; i < rows; ++i) M(i, j) = rng.Normal();
-  return M;
 }
 
 TEST(AntiWindupTest, RealisticSize14Plus4StatesFiveInputs) {

@@ -6,9 +6,12 @@
 #include <gtest/gtest.h>
 
 #include "engine/common/random.h"
+#include "tests/support/random_matrix.h"
 
 namespace shc::control {
 namespace {
+
+using test::RandomMatrix;
 
 // Closed-form and well-conditioned cases are solved to round-off; 1e-10 leaves a margin of
 // ~1e5 over machine epsilon for the QZ/doubling error growth.
@@ -17,13 +20,6 @@ constexpr double kClosedFormTolerance = 1e-10;
 constexpr double kResidualTolerance = 1e-9;
 // Issue 4 acceptance: gain equal to an independent solution to 1e-8.
 constexpr double kGainAgreement = 1e-8;
-
-MatrixXd RandomMatrix(RandomStream& rng, int rows, int cols) {
-  MatrixXd M(rows, cols);
-  for (int j = 0; j < cols; ++j)
-    for (int i = 0; i < rows; ++i) M(i, j) = rng.Normal();
-  return M;
-}
 
 TEST(DareTest, ScalarClosedForm) {
   // x+ = a x + b u, cost q x^2 + r u^2:  X = a^2 X - a^2 b^2 X^2/(r + b^2 X) + q, i.e.

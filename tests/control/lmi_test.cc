@@ -9,11 +9,14 @@
 #include "engine/control/csdp_backend.h"
 #include "engine/control/dare.h"
 #include "engine/common/random.h"
+#include "tests/support/random_matrix.h"
 
 #include <unsupported/Eigen/KroneckerProduct>
 
 namespace shc::control {
 namespace {
+
+using test::RandomMatrix;
 
 // CSDP stops at a relative duality gap of ~1e-8; the optimiser P is then accurate to about the
 // square root of the gap in the worst direction for degenerate faces, but these problems have
@@ -22,13 +25,6 @@ constexpr double kValueAgreement = 1e-6;
 // The gain K = X W^{-1} lies along the flattest direction of max tr W (the objective is
 // insensitive to K at first order), so it is only as accurate as ~sqrt(gap): 1e-3 relative.
 constexpr double kGainAgreement = 1e-3;
-
-MatrixXd RandomMatrix(RandomStream& rng, int rows, int cols) {
-  MatrixXd M(rows, cols);
-  for (int j = 0; j < cols; ++j)
-    for (int i = 0; i < rows; ++i) M(i, j) = rng.Normal();
-  return M;
-}
 
 TEST(LmiTest, VectorizeMatchesBlockFunction) {
   LmiProblem problem;
