@@ -340,7 +340,7 @@ SampledFlight SampleFlight(const CampaignSpec& spec, const Design& design, std::
   fs.max_path_deviation_m = spec.max_path_deviation_m;
   fs.trace_every = 0;
   if (!fault_free) {
-    // The spec's rules admit only these names (ReadFaultSection), so both lookups succeed.
+    // The spec's rules admit only these names ([fault] in spec_fields.h), so both lookups succeed.
     const std::optional<model::Actuator> fault_actuator = model::ActuatorFromName(actuator);
     const std::optional<model::FaultKind> fault_kind = model::FaultKindFromName(kind);
     SHC_CHECK(fault_actuator && fault_kind) << "sampled fault '" << actuator << "' '" << kind << "' has no enum";

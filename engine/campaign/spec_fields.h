@@ -179,6 +179,9 @@ void VisitCampaignSpec(CampaignSpec* s, V* v) {
                {.doc = "keep every n-th control period (5 = 10 Hz)"});
   });
   VisitWorldSections(s, v);
+  // Tables kept in files of their own go here, one line each: a `Visit…(s, v)` template of their
+  // keys. A table whose keys are names (like [plant]'s model parameters) is one visitor method of
+  // its own, as Plant is, implemented by the three visitors of spec_fields.cc.
 }
 
 /// [environment], [plant], [sensors] (docs/world.md): absent, the still world, and the spec hash

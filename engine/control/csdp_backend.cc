@@ -67,15 +67,9 @@ struct CsdpOutput {
   double dobj = 0.0;
 };
 
-// Builds CSDP's data, runs sdp() (the body of easy_sdp() without its parameter file and its
-// printing), copies y out and frees everything. The caller has validated `problem`.
-CsdpOutput RunCsdp(const VectorizedLmi& problem, const SdpOptions& options) {
-  const int k = problem.num_unknowns;
+// C = margin I - F0: dense MATRIX blocks, column-major, 1-based (CSDP's layout).
+blockmatrix CsdpObjectiveMatrix(const VectorizedLmi& problem) {
   const int nb = static_cast<int>(problem.blocks.size());
-  int n = 0;
-  for (const VectorizedBlock& b : problem.blocks) n += b.size;
-
-  // C = margin I - F0, dense MATRIX blocks, column-major, 1-based.
   blockmatrix C;
   C.nblocks = nb;
   C.blocks = CAlloc<blockrec>(nb + 1);
@@ -92,14 +86,16 @@ CsdpOutput RunCsdp(const VectorizedLmi& problem, const SdpOptions& options) {
       }
     }
   }
-  double* a = CAlloc<double>(k + 1);
-  for (int i = 0; i < k; ++i) a[i + 1] = problem.objective(i);
+  return C;
+}
 
-  // Constraint i: linked list (ascending block number) of the blocks where unknown i appears.
-  // Block entries are sorted by (unknown, col, row) in VectorizedBlock, so each list is built
-  // by one pass per block.
+// Constraint i: linked list (ascending block number) of the blocks where unknown i appears.
+// Block entries are sorted by (unknown, col, row) in VectorizedBlock, so each list is built
+// by one pass per block. 1-based, k + 1 entries.
+constraintmatrix* CsdpConstraints(const VectorizedLmi& problem) {
+  const int k = problem.num_unknowns;
+  const int nb = static_cast<int>(problem.blocks.size());
   constraintmatrix* constraints = CAlloc<constraintmatrix>(k + 1);
-  std::vector<sparseblock*> tail(k + 1, nullptr);
   for (int b = nb - 1; b >= 0; --b) {  // prepend in reverse -> ascending order in the list
     const VectorizedBlock& vb = problem.blocks[b];
     std::size_t e = 0;
@@ -127,6 +123,22 @@ CsdpOutput RunCsdp(const VectorizedLmi& problem, const SdpOptions& options) {
       e = end;
     }
   }
+  return constraints;
+}
+
+// Builds CSDP's data, runs sdp() (the body of easy_sdp() without its parameter file and its
+// printing), copies y out and frees everything. The caller has validated `problem`.
+CsdpOutput RunCsdp(const VectorizedLmi& problem, const SdpOptions& options) {
+  const int k = problem.num_unknowns;
+  const int nb = static_cast<int>(problem.blocks.size());
+  int n = 0;
+  for (const VectorizedBlock& b : problem.blocks) n += b.size;
+
+  blockmatrix C = CsdpObjectiveMatrix(problem);
+  double* a = CAlloc<double>(k + 1);
+  for (int i = 0; i < k; ++i) a[i + 1] = problem.objective(i);
+
+  constraintmatrix* constraints = CsdpConstraints(problem);
 
   blockmatrix X, Z;
   double* y = nullptr;

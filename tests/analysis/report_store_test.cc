@@ -8,6 +8,7 @@
 
 #include "analysis/report/report.h"
 #include "engine/campaign/store.h"
+#include "tests/campaign/store_test_support.h"
 #include "tests/support/results_db.h"
 
 namespace shc::report {
@@ -17,15 +18,8 @@ TEST(ReportOnSqliteStore, CountsEqualTheWrittenRecords) {
   const std::string path = (std::filesystem::temp_directory_path() /
                             ("shc_report_store_" + std::to_string(::getpid()) + ".sqlite")).string();
   std::filesystem::remove(path);
-  campaign::CampaignInfo info;
-  info.name = "store";
-  info.spec_hash = "h";
-  info.engine_version = "0.1.0";
-  info.git_sha = "g";
-  info.model_hash = "m";
-  info.lnn_hash = "l";
+  campaign::CampaignInfo info = campaign::test::TestCampaign();
   info.planned_flights = 300;
-  info.arms = {"shc", "no_ftc"};
   std::uint64_t faulty = 0, detected = 0, fault_free = 0, fault_free_alarms = 0, safe_shc = 0;
   {
     auto store = campaign::SqliteStore::Create(path, info);
@@ -50,7 +44,7 @@ TEST(ReportOnSqliteStore, CountsEqualTheWrittenRecords) {
   const Result<nlohmann::json> report = BuildReport(path);
   ASSERT_TRUE(report.ok()) << FormatDiagnostics(report.errors());
   const nlohmann::json& c = report.value()["campaigns"][0];
-  EXPECT_EQ(c["name"], "store");
+  EXPECT_EQ(c["name"], info.name);
   ASSERT_EQ(c["arms"].size(), 2u);
   const nlohmann::json& a = c["arms"][0];
   EXPECT_EQ(a["name"], "shc");

@@ -72,6 +72,27 @@ TEST(SpecFieldsTest, TheSchemaDescribesExactlyTheKeysOfTheFieldList) {
   EXPECT_EQ(Difference(schema, fields), "") << "keys of the schema that spec_fields.h does not read";
 }
 
+// The resolved JSON (what the spec hash covers) has a value for every key of the list: tables as
+// objects, keys as their members ([plant] holds the dispersed parameters, not the family).
+TEST(SpecFieldsTest, TheResolvedSpecHasEveryKeyOfTheFieldList) {
+  const Result<CampaignSpec> spec = LoadCampaignSpec(std::string(SHC_SOURCE_DIR) + "/campaigns/robustness.toml");
+  ASSERT_TRUE(spec.ok()) << FormatDiagnostics(spec.errors());
+  ASSERT_TRUE(spec.value().has_world);
+  const Json resolved = Json::parse(ResolvedSpecJson(spec.value()));
+  std::set<std::string> json_keys;
+  for (const auto& [table, members] : resolved.items()) {
+    json_keys.insert(table);
+    if (table == "plant") continue;
+    for (const auto& [key, value] : members.items()) json_keys.insert(table + "." + key);
+  }
+  std::set<std::string> list_keys;
+  for (const SpecKey& k : CampaignSpecKeys()) {
+    if (k.members.empty()) list_keys.insert(k.key);
+  }
+  EXPECT_EQ(Difference(list_keys, json_keys), "") << "keys the resolved spec leaves out";
+  EXPECT_EQ(Difference(json_keys, list_keys), "") << "resolved values no key of the list names";
+}
+
 TEST(SpecFieldsTest, TheFormatReferenceIsTheGeneratedTable) {
   const std::string doc = ReadFile("docs/campaign-format.md");
   const std::string begin = "<!-- keys: generated from engine/campaign/spec_fields.h -->\n";

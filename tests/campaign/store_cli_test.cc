@@ -14,11 +14,6 @@ namespace shc::campaign {
 namespace {
 
 namespace fs = std::filesystem;
-using test::MakeRecord;
-using test::MakeRecords;
-using test::RawExec;
-using test::TestCampaign;
-using test::WriteDatabase;
 
 const std::string kShc = SHC_CLI;
 
@@ -32,10 +27,10 @@ std::vector<FlightRecord> Shard(const std::vector<FlightRecord>& all, int i) {
 
 TEST(CampaignStoreCliTest, HashPrintsTheContentHash) {
   const std::string dir = shc::test::FreshDirectory("cli_hash");
-  WriteDatabase(dir + "/a.sqlite", MakeRecords(20), 6);
+  test::WriteDatabase(dir + "/a.sqlite", test::MakeRecords(20), 6);
   const shc::test::CommandResult r = shc::test::Run(kShc + " campaign hash " + dir + "/a.sqlite");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(r.out, ContentHashOfRecords(MakeRecords(20)) + "\n");
+  EXPECT_EQ(r.out, ContentHashOfRecords(test::MakeRecords(20)) + "\n");
 
   const shc::test::CommandResult help = shc::test::Run(kShc + " campaign --help");
   EXPECT_EQ(help.exit_code, 0);
@@ -46,8 +41,8 @@ TEST(CampaignStoreCliTest, HashPrintsTheContentHash) {
 TEST(CampaignStoreCliTest, HashRefusesBadDatabasesWithExitTwo) {
   const std::string dir = shc::test::FreshDirectory("cli_hash_bad");
   std::ofstream(dir + "/text.sqlite") << std::string(1000, 'x');
-  WriteDatabase(dir + "/newer.sqlite", {MakeRecord(1)}, 1);
-  ASSERT_EQ(RawExec(dir + "/newer.sqlite", "PRAGMA user_version = 7"), "");
+  test::WriteDatabase(dir + "/newer.sqlite", {test::MakeRecord(1)}, 1);
+  ASSERT_EQ(test::RawExec(dir + "/newer.sqlite", "PRAGMA user_version = 7"), "");
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"missing.sqlite", "no such file"},
       {"text.sqlite", "not an shc results database"},
@@ -65,12 +60,12 @@ TEST(CampaignStoreCliTest, HashRefusesBadDatabasesWithExitTwo) {
 
 TEST(CampaignStoreCliTest, MergeShardsAndRefuseMismatchesAndDuplicates) {
   const std::string dir = shc::test::FreshDirectory("cli_merge");
-  const std::vector<FlightRecord> all = MakeRecords(30, {"shc", "oracle_fdd"});
-  WriteDatabase(dir + "/single.sqlite", all, 30);
+  const std::vector<FlightRecord> all = test::MakeRecords(30, {"shc", "oracle_fdd"});
+  test::WriteDatabase(dir + "/single.sqlite", all, 30);
   std::string shards;
   for (int i = 0; i < 3; ++i) {
     const std::string path = dir + "/s" + std::to_string(i) + ".sqlite";
-    WriteDatabase(path, Shard(all, i), 4);
+    test::WriteDatabase(path, Shard(all, i), 4);
     shards += " " + path;
   }
   const shc::test::CommandResult merged = shc::test::Run(kShc + " campaign merge" + shards + " -o " + dir + "/all.sqlite");
@@ -80,9 +75,9 @@ TEST(CampaignStoreCliTest, MergeShardsAndRefuseMismatchesAndDuplicates) {
   EXPECT_EQ(shc::test::Run(kShc + " campaign hash " + dir + "/all.sqlite").out, single + "\n");
 
   // Mismatched campaign: another model.
-  CampaignInfo other = TestCampaign();
+  CampaignInfo other = test::TestCampaign();
   other.model_hash = "9999999999999999";
-  WriteDatabase(dir + "/other.sqlite", {MakeRecord(100)}, 1, other);
+  test::WriteDatabase(dir + "/other.sqlite", {test::MakeRecord(100)}, 1, other);
   shc::test::CommandResult r = shc::test::Run(kShc + " campaign merge " + dir + "/s0.sqlite " + dir +
                                               "/other.sqlite -o " + dir + "/bad.sqlite");
   EXPECT_EQ(r.exit_code, 2);
