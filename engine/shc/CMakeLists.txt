@@ -1,3 +1,3 @@
 shc_add_library(shc
-  SOURCES flight_record.cc flight.cc world.cc
+  SOURCES flight_record.cc legs.cc diagnosis.cc reconfiguration.cc planner.cc components.cc flight.cc world.cc
   DEPS shc::fdd shc::planning shc::control shc::model shc::common)

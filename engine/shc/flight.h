@@ -39,11 +39,15 @@
 #include "engine/model/parameters.h"
 #include "engine/model/trim.h"
 #include "engine/planning/isbp.h"
+#include "engine/shc/arm.h"
 #include "engine/shc/flight_record.h"
 #include "engine/shc/world.h"
 
 namespace shc {
 
+struct ComponentRegistry;  // components.h
+
+/// The shipped arms as an enum (arm.h defines them as compositions; ShippedArm(ArmName(a))).
 enum class Arm : int { kShc = 0, kReconfigOnly, kNoFtc, kOracleFdd };
 inline constexpr int kNumArms = 4;
 /// The arms' names (common/names.h).
@@ -121,6 +125,8 @@ struct FlightContext {
   ControllerProvider controllers;
   std::shared_ptr<control::ControllerLibrary> library;
   planning::IsbpOptions isbp;
+  /// The components arms are made of (components.h); null: ShippedComponents().
+  std::shared_ptr<const ComponentRegistry> components;
 };
 
 /// Adds the LMI controller library (chapter weights) to a context: switches it to ISBP mode.
@@ -201,6 +207,9 @@ struct WssrMaxima {
 /// SHC_CHECK failures (programmer errors) propagate. `wssr_maxima`, if not null, receives the
 /// detector's maxima at the end of the flight (left as given when the flight ends before its
 /// first period: outcome error or infeasible_synthesis).
+FlightResult Fly(const FlightContext& context, const FlightSpec& spec, const ArmDefinition& arm,
+                 WssrMaxima* wssr_maxima = nullptr);
+/// Fly in a shipped arm.
 FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm, WssrMaxima* wssr_maxima = nullptr);
 
 }  // namespace shc
