@@ -7,6 +7,7 @@
 #include <mpi.h>
 #pragma GCC diagnostic pop
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <memory>
@@ -237,14 +238,19 @@ MpiSession::MpiSession() {
 
 MpiSession::~MpiSession() { MPI_Finalize(); }
 
-std::function<FlightResult(std::int64_t, Arm, int)> RemoteFlyTask(const Campaign& campaign,
-                                                                 const FlightContext& context, int ranks) {
+std::function<FlightResult(std::int64_t, const ArmDefinition&, int)> RemoteFlyTask(const Campaign& campaign,
+                                                                                 const FlightContext& context,
+                                                                                 int ranks) {
   auto design = std::make_shared<Design>(MakeDesign(campaign.spec));
-  return [&campaign, &context, design, ranks](std::int64_t index, Arm arm, int trace_every) {
+  return [&campaign, &context, design, ranks](std::int64_t index, const ArmDefinition& arm, int trace_every) {
     const int slot = tbb::this_task_arena::current_thread_index();
     SHC_CHECK(slot >= 0 && slot < ranks) << "arena slot " << slot << " outside the " << ranks << " ranks";
     if (slot == 0) return FlyTask(campaign, *design, context, index, arm, trace_every);
-    const std::int64_t task[3] = {index, static_cast<std::int64_t>(arm), trace_every};
+    // The arm travels as its position in the spec's list (the worker has the same spec).
+    const auto& arms = campaign.spec.arms;
+    const auto position = std::find_if(arms.begin(), arms.end(), [&](const auto& a) { return a.name == arm.name; });
+    SHC_CHECK(position != arms.end()) << "arm '" << arm.name << "' not in the campaign";
+    const std::int64_t task[3] = {index, static_cast<std::int64_t>(position - arms.begin()), trace_every};
     Send(task, 3, Int64(), slot, kTagTask);
     return DeserializeFlightResult(Receive(slot, kTagResult, nullptr));
   };
@@ -270,7 +276,8 @@ std::int64_t ServeFlights(const std::function<WorkerSetup()>& prepare) {
       worker.design = std::make_unique<Design>(MakeDesign(worker.setup.campaign->spec));
     }
     const FlightResult result = FlyTask(*worker.setup.campaign, *worker.design, *worker.setup.context, task[0],
-                                        static_cast<Arm>(task[1]), static_cast<int>(task[2]));
+                                        worker.setup.campaign->spec.arms.at(static_cast<std::size_t>(task[1])),
+                                        static_cast<int>(task[2]));
     const std::string bytes = SerializeFlightResult(result);
     Send(bytes.data(), static_cast<int>(bytes.size()), Bytes(), 0, kTagResult);
     ++flown;

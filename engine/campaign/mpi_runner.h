@@ -42,7 +42,7 @@ class MpiSession {
 
 /// Rank 0: the RunOptions::fly_task of an MPI run over `ranks` ranks (run it with
 /// RunOptions::threads = ranks). `campaign` and `context` must outlive the run.
-std::function<FlightResult(std::int64_t index, Arm arm, int trace_every)> RemoteFlyTask(
+std::function<FlightResult(std::int64_t index, const ArmDefinition& arm, int trace_every)> RemoteFlyTask(
     const Campaign& campaign, const FlightContext& context, int ranks);
 
 /// Rank 0: tells ranks 1 .. ranks−1 that there is no more work (ServeFlights returns). Call it

@@ -54,10 +54,10 @@ std::string ReadBackMismatch(const FlightSpec& flight, const std::string& sample
   return out;
 }
 
-FlightRecord ErrorRecord(const FlightSpec& flight, Arm arm, const std::string& message) {
+FlightRecord ErrorRecord(const FlightSpec& flight, const ArmDefinition& arm, const std::string& message) {
   FlightRecord r;
   r.flight_index = flight.flight_index;
-  r.arm = ArmName(arm);
+  r.arm = arm.name;
   r.seed = flight.seed;
   if (flight.fault.active()) {
     r.fault_actuator = flight.fault.actuator;
@@ -203,7 +203,7 @@ class TracingSink final : public ResultSink {
 };
 
 bool HasArm(const CampaignSpec& spec, const std::string& arm) {
-  return std::any_of(spec.arms.begin(), spec.arms.end(), [&arm](Arm a) { return arm == ArmName(a); });
+  return std::any_of(spec.arms.begin(), spec.arms.end(), [&arm](const ArmDefinition& a) { return arm == a.name; });
 }
 
 // Queue capacity when traces are kept: a 60 s trace at every = 5 is 600 rows × 26 signals; 64
@@ -246,7 +246,7 @@ bool InSlice(const Slice& slice, std::int64_t flights, std::int64_t flight_index
 }
 
 FlightResult FlySpec(const FlightContext& context, const FlightSpec& flight, const std::string& sampled_json,
-                     Arm arm) {
+                     const ArmDefinition& arm) {
   const auto start = Clock::now();
   FlightResult result;
   const std::string applied_json = AppliedParametersJson(flight);
@@ -326,7 +326,7 @@ DryRunResult DryRun(const Campaign& campaign, std::int64_t max_flights) {
 }
 
 FlightResult FlyTask(const Campaign& campaign, const Design& design, const FlightContext& context,
-                     std::int64_t index, Arm arm, int trace_every) {
+                     std::int64_t index, const ArmDefinition& arm, int trace_every) {
   SampledFlight sampled;
   try {
     sampled = SampleFlight(campaign.spec, design, index);
@@ -482,8 +482,8 @@ Result<RunSummary> RunCampaign(const Campaign& campaign, const FlightContext& co
         return;
       }
       const std::int64_t index = SliceFlight(options.slice, task / arms);
-      const Arm arm = spec.arms[static_cast<std::size_t>(task % arms)];
-      if (committed.count(FlightKey{index, ArmName(arm)}) != 0) continue;
+      const ArmDefinition& arm = spec.arms[static_cast<std::size_t>(task % arms)];
+      if (committed.count(FlightKey{index, arm.name}) != 0) continue;
       FlightResult result = options.fly_task ? options.fly_task(index, arm, trace_every)
                                              : FlyTask(campaign, design, context, index, arm, trace_every);
       const bool keep_trace = tracing && RetainTrace(spec.traces, result.record);
@@ -497,7 +497,7 @@ Result<RunSummary> RunCampaign(const Campaign& campaign, const FlightContext& co
       {
         std::lock_guard<std::mutex> lock(tally_mutex);
         ++summary.outcomes[outcome];
-        if (error) summary.errors.push_back(FlightKey{index, ArmName(arm)});
+        if (error) summary.errors.push_back(FlightKey{index, arm.name});
         if (keep_trace) ++summary.traces;
       }
       ++done;

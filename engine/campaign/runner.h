@@ -79,7 +79,7 @@ struct RunOptions {
   /// (mpi_runner.h) sends the task to another rank from here. Called concurrently from the
   /// worker threads; tbb::this_task_arena::current_thread_index() names the calling thread's
   /// slot in [0, threads). Empty: FlyTask in this process.
-  std::function<FlightResult(std::int64_t index, Arm arm, int trace_every)> fly_task;
+  std::function<FlightResult(std::int64_t index, const ArmDefinition& arm, int trace_every)> fly_task;
 };
 
 struct RunSummary {
@@ -115,11 +115,11 @@ DryRunResult DryRun(const Campaign& campaign, std::int64_t max_flights);
 /// flight `index`, flies it in `arm`, fills parameters_json, checks applied == sampled and
 /// catches exceptions into an `error` row. `trace_every` > 0 records a decimated trace.
 FlightResult FlyTask(const Campaign& campaign, const Design& design, const FlightContext& context,
-                     std::int64_t index, Arm arm, int trace_every);
+                     std::int64_t index, const ArmDefinition& arm, int trace_every);
 
 /// FlyTask for an explicit FlightSpec (shc fly --fault ...): `sampled_json` is what was asked.
 FlightResult FlySpec(const FlightContext& context, const FlightSpec& flight, const std::string& sampled_json,
-                     Arm arm);
+                     const ArmDefinition& arm);
 
 /// Whether a trace of this record is kept under `traces`.
 bool RetainTrace(const TraceSpec& traces, const FlightRecord& record);

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
+#include "engine/campaign/arm_spec.h"
 #include "engine/common/check.h"
 #include "engine/common/hash.h"
 #include "engine/common/random.h"
@@ -385,28 +386,7 @@ void ReadCampaignSection(Reader* r, const std::string& base_directory, CampaignS
   std::string design = "mc";
   r->String("design", &design, false, {"mc", "lhs", "sobol"});
   spec->design = ParseDesignKind(design).value_or(DesignKind::kMonteCarlo);
-  if (const toml::node* node = r->Get("arms", false)) {
-    const toml::array* arr = node->as_array();
-    if (arr == nullptr || arr->empty()) {
-      r->Error(node, "arms", "must be a non-empty array of arm names (shc, reconfig_only, no_ftc, oracle_fdd)");
-    } else {
-      spec->arms.clear();
-      for (std::size_t k = 0; k < arr->size(); ++k) {
-        const toml::node& e = (*arr)[k];
-        const auto* s = e.as_string();
-        const std::string key = "arms[" + std::to_string(k) + "]";
-        const std::optional<Arm> arm = s != nullptr ? ArmFromName(s->get()) : std::nullopt;
-        if (!arm) {
-          r->Error(&e, key, "must be one of " + JoinedNamesIn(kArmNames) + " (got " +
-                                (s != nullptr ? "\"" + s->get() + "\"" : std::string(io::TomlTypeName(e))) + ")");
-        } else if (std::find(spec->arms.begin(), spec->arms.end(), *arm) != spec->arms.end()) {
-          r->Error(&e, key, "arm \"" + s->get() + "\" appears twice");
-        } else {
-          spec->arms.push_back(*arm);
-        }
-      }
-    }
-  }
+  r->Get("arms", false);  // read with [arms] by ReadArms (arm_spec.h)
   r->Number("duration_s", &spec->duration_s, Bounds{0.02, kMaxDurationS});
   const toml::node* model = r->Get("model", true);
   r->String("model", &spec->model, true);
@@ -779,7 +759,7 @@ void AddWorldJson(const CampaignSpec& s, Json* resolved) {
 
 Json ResolvedJson(const CampaignSpec& s) {
   Json arms = Json::array();
-  for (Arm a : s.arms) arms.push_back(ArmName(a));
+  for (const ArmDefinition& a : s.arms) arms.push_back(a.name);
   Json campaign = {{"name", s.name},          {"seed", s.seed},
                    {"flights", s.flights},    {"design", ToString(s.design)},
                    {"arms", arms},            {"duration_s", s.duration_s},
@@ -820,6 +800,7 @@ Json ResolvedJson(const CampaignSpec& s) {
                {{"max_attitude_rad", s.max_attitude_rad}, {"max_path_deviation_m", s.max_path_deviation_m}}},
               {"traces", traces}};
   if (s.has_world) AddWorldJson(s, &resolved);  // absent: the spec hash of a still-air spec is unchanged
+  if (HasUserArms(s.arms)) resolved["arms"] = Json::parse(ArmDefinitionsJson(s.arms));  // absent: shipped only
   return resolved;
 }
 
@@ -1049,6 +1030,11 @@ Result<CampaignSpec> ParseCampaignSpec(const std::string& text, const std::strin
     r.Finish();
   }
   ReadWorldSections(&top, &spec);
+  const toml::table* campaign = root.get_as<toml::table>("campaign");
+  for (Diagnostic& d : ReadArms(campaign != nullptr ? campaign->get("arms") : nullptr, top.Section("arms"), file,
+                                ShippedComponents(), &spec.arms)) {
+    errors.push_back(std::move(d));
+  }
   top.Finish();
   if (errors.empty()) {
     for (Diagnostic d : ValidateDesign(spec.design, static_cast<std::uint64_t>(spec.flights), DimsOf(spec))) {

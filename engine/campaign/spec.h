@@ -119,7 +119,7 @@ struct CampaignSpec {
   std::uint64_t seed = 0;
   std::int64_t flights = 1;
   DesignKind design = DesignKind::kMonteCarlo;
-  std::vector<Arm> arms{Arm::kShc};
+  std::vector<ArmDefinition> arms{*ShippedArm("shc")};  ///< arm_spec.h
   double duration_s = 60.0;
   std::string model;          ///< as written (relative to the spec's directory)
   std::string lnn_weights;    ///< as written; "" = default weights

@@ -81,11 +81,17 @@ CLI::App* GetOrAddCampaignCommand(CLI::App& app) {
   return campaign;
 }
 
-Arm ArmOrThrow(const std::string& name, const campaign::CampaignSpec& spec) {
+// The spec's arm of that name, else the shipped arm; "" = the spec's first.
+ArmDefinition ArmOrThrow(const std::string& name, const campaign::CampaignSpec& spec) {
   if (name.empty()) return spec.arms.front();
-  const std::optional<Arm> arm = ArmFromName(name);
-  if (!arm) throw InputError("--arm", "must be one of " + JoinedNamesIn(kArmNames) + " (got '" + name + "')");
-  return *arm;
+  for (const ArmDefinition& a : spec.arms) {
+    if (a.name == name) return a;
+  }
+  if (std::optional<ArmDefinition> shipped = ShippedArm(name)) return *shipped;
+  std::string names;
+  for (const ArmDefinition& a : spec.arms) names += (names.empty() ? "" : ", ") + a.name;
+  throw InputError("--arm", "must be an arm of the spec (" + names +
+                                ") or shipped (shc, reconfig_only, no_ftc, oracle_fdd) (got '" + name + "')");
 }
 
 std::string FormatDuration(double s) {
@@ -399,7 +405,7 @@ void RunFly(const FlyOptions& o) {
   std::vector<io::OutputTarget> outputs = TraceTargets(o.trace, o.trace_given);
   if (o.plot_given) outputs.push_back({"--plot", o.plot});
   CheckOutputsOrThrow(outputs, InputsOf(c));
-  const Arm arm = ArmOrThrow(o.arm, c.spec);
+  const ArmDefinition arm = ArmOrThrow(o.arm, c.spec);
   if (o.flight < 0 || o.flight >= c.spec.flights) {
     throw InputError("--flight", "must be in [0, " + std::to_string(c.spec.flights - 1) + "] (got " +
                                      std::to_string(o.flight) + ")");
@@ -476,11 +482,11 @@ int RunReplay(const ReplayOptions& o) {
   std::vector<std::string> inputs = InputsOf(*c);
   inputs.push_back(o.db);
   CheckOutputsOrThrow(TraceTargets(o.trace, o.trace_given), inputs);
-  const Arm arm = ArmOrThrow(o.arm, c->spec);
-  Result<std::optional<FlightRecord>> row = store.ReadFlight(o.flight, ArmName(arm));
+  const ArmDefinition arm = ArmOrThrow(o.arm, c->spec);
+  Result<std::optional<FlightRecord>> row = store.ReadFlight(o.flight, arm.name);
   if (!row.ok()) throw InputError(row.errors());
   if (!row.value()) {
-    throw InputError("--flight", "no committed row for flight " + std::to_string(o.flight) + " arm " + ArmName(arm) +
+    throw InputError("--flight", "no committed row for flight " + std::to_string(o.flight) + " arm " + arm.name +
                                      " in " + o.db);
   }
   const FlightRecord& stored = *row.value();
@@ -514,10 +520,10 @@ int RunReplay(const ReplayOptions& o) {
     PrintRecord(replayed.record, false);
     if (match) {
       std::printf("replay of flight %lld arm %s matches its row bit for bit\n", static_cast<long long>(o.flight),
-                  ArmName(arm));
+                  arm.name.c_str());
     } else {
       std::printf("replay of flight %lld arm %s DIFFERS from its row in:", static_cast<long long>(o.flight),
-                  ArmName(arm));
+                  arm.name.c_str());
       for (const std::string& f : differ) std::printf(" %s", f.c_str());
       std::printf("\n");
     }
@@ -605,7 +611,7 @@ void RegisterCampaignCommands(CLI::App& app) {
   auto fly = std::make_shared<FlyOptions>();
   CLI::App* fly_cmd = app.add_subcommand("fly", "Fly one flight of a campaign spec and print its record");
   fly_cmd->add_option("spec", fly->spec, "Campaign spec (TOML)")->required();
-  fly_cmd->add_option("--arm", fly->arm, "Arm: shc, reconfig_only, no_ftc, oracle_fdd (default: the spec's first)");
+  fly_cmd->add_option("--arm", fly->arm, "Arm: one of the spec's, or shipped (shc, reconfig_only, no_ftc, oracle_fdd); default: the spec's first");
   fly_cmd->add_option("--fault", fly->fault, "Override the fault: ACTUATOR:LAMBDA@T[,bias=B] (abrupt) or none");
   fly_cmd->add_option("--seed", fly->seed, "Override the flight seed, an integer in [0, 2^64 - 1]")
       ->each([fly](const std::string&) { fly->has_seed = true; });

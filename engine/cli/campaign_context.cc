@@ -32,7 +32,7 @@ campaign::CampaignInfo InfoOf(const campaign::Campaign& c) {
   info.model_hash = c.model_hash;
   info.lnn_hash = c.lnn_hash;
   info.planned_flights = c.spec.flights;
-  for (Arm a : c.spec.arms) info.arms.push_back(ArmName(a));
+  for (const ArmDefinition& a : c.spec.arms) info.arms.push_back(a.name);
   return info;
 }
 

@@ -40,7 +40,7 @@ TEST(CampaignSpecTest, DefaultsOfAMinimalSpec) {
   const CampaignSpec s = Parse("[campaign]\nname = \"m\"\nseed = 0\nflights = 3\nmodel = \"" + kModel + "\"\n");
   EXPECT_EQ(s.design, DesignKind::kMonteCarlo);
   ASSERT_EQ(s.arms.size(), 1u);
-  EXPECT_EQ(s.arms[0], Arm::kShc);
+  EXPECT_EQ(s.arms[0].name, "shc");
   EXPECT_EQ(s.duration_s, 60.0);
   EXPECT_EQ(s.fault.fault_free_share, 1.0);  // no [fault]: fault-free campaign
   EXPECT_EQ(s.traces.policy, TracePolicy::kNone);

@@ -32,3 +32,7 @@ add_dependencies(cli_input_test shc)
 shc_add_test(cli_fuzz_test SOURCES fuzz_cli_test.cc DEPS shc_test_support LABELS cli TIMEOUT 300)
 target_compile_definitions(cli_fuzz_test PRIVATE SHC_CLI="$<TARGET_FILE:shc>")
 add_dependencies(cli_fuzz_test shc)
+# The demo slice's content hash measured at main fe272db (before the flight loop's components).
+shc_add_test(cli_arms_test SOURCES arms_cli_test.cc DEPS SQLite::SQLite3 shc_test_support LABELS cli TIMEOUT 600)
+target_compile_definitions(cli_arms_test PRIVATE SHC_CLI="$<TARGET_FILE:shc>" DEMO_LIMIT_40_HASH="6758c6119eb72d2d")
+add_dependencies(cli_arms_test shc)
