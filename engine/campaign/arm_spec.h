@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// The arms of a campaign spec (docs/campaign-format.md, docs/components.md):
+/// The arms of a campaign spec (docs/components.md):
 ///
 ///   [campaign] arms = ["shc", "no_ftc", "late"]     names: shipped arms or [arms.NAME] tables
 ///   [arms.late]

@@ -1,8 +1,15 @@
 #pragma once
 /// @file
-/// A closed-loop hover flight for FDD work (tests, LNN training, benchmarks, `shc fly` until the
-/// full SHC loop lands): nonlinear plant + actuator fault + sensors + a fixed state-feedback law
-/// about hover trim + the FaultDiagnoser, at the control period Ts (50 Hz).
+/// A closed-loop hover flight for FDD work: nonlinear plant + actuator fault + sensors + a fixed
+/// state-feedback law about hover trim + the FaultDiagnoser, at the control period Ts (50 Hz).
+///
+/// Why it exists beside the SHC flight (shc/flight.h, which flies the same FDD as its ekf_lnn
+/// diagnosis): it is the FDD's test bench, below the shc module. It needs what the SHC flight does
+/// not give and must not depend on: feedback of the true state (isolating the estimator from the
+/// loop), dither on the isolated servo, a fixed gain independent of any controller design, and the
+/// truth per step for NEES and the LNN's training data (fdd/lnn_training.h, `shc fdd calibrate`
+/// benchmarks). The fdd module cannot call the shc module (module graph), and the SHC flight's
+/// record carries outcomes, not filter consistency; the two share the plant, sensors and FDD code.
 ///
 /// Per step k (t_k = k Ts):  v = clip(u* + K (x_fb − x*) [+ dither], ±1), x_fb = x̂k−1|k−1 (the
 /// EKF estimate, default) or the true design state; plant.Step(v); y = sensors(x_k);

@@ -1,7 +1,10 @@
 #pragma once
 /// @file
 /// The closed-loop hover flight of fdd_flight.h with the joint state–health diagnoser in place of
-/// the chapter's FDD (tests, calibration and benchmarks of docs/fdd.md §10).
+/// the chapter's FDD (tests, calibration and benchmarks of docs/fdd.md §10). It exists for the
+/// reason fdd_flight.h gives: the per-step truth (NEES of the 18-state estimate, settling of λ̂
+/// against the true AHC) that the SHC flight, where the same diagnoser is the joint_ekf component
+/// (shc/diagnosis.h), does not record.
 ///
 /// Per step k (t_k = k Ts):  v = clip(u* + K (x̂ − x*), ±1), x̂ = the joint filter's model-state
 /// estimate x̂k−1|k−1; plant.Step(v); y = sensors(x_k); diagnoser.Step(t_k, v, y).

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <limits>
 #include <optional>
-#include <set>
 
 #include "engine/common/check.h"
 #include "engine/common/random.h"
@@ -211,7 +210,6 @@ class FlightRun {
   std::vector<Leg> legs_;
   std::size_t leg_ = 0;
   Integrator integrator_ = Integrator::Zero();
-  fdd::Input command_ = fdd::Input::Zero();
   // What healthy servos make of the commands: the FDD's input model includes the known rate
   // limits (a command step is slewed, not jumped), so manoeuvres are not mistaken for faults.
   fdd::Input servo_model_ = fdd::Input::Zero();
@@ -234,7 +232,6 @@ bool FlightRun::TakeOff() {
   }
   legs_ = std::move(plan.legs);
   RecordSets(0, 0.0, 0);
-  command_ = u_trim_;
   servo_model_ = u_trim_;
   if (!still_) {
     servo_model_ = start_trim_.servos;
@@ -264,6 +261,8 @@ void FlightRun::RecordSets(int plan_number, double t_plan, std::size_t from) {
   }
 }
 
+// The periods: envelope check, sensing and diagnosis, the arm's decision, reconfiguration,
+// reference switching, control (and the plant's step), recording.
 void FlightRun::FlyPeriods() {
   for (int k = 0; k <= periods_; ++k) {
     PeriodSample sample;
@@ -408,7 +407,6 @@ ControlStep FlightRun::Control() {
   const Vector3d position_error = -xe.segment<kExtPosition.size>(kExtPosition.start);
   const Integrator output_error(position_error(0), position_error(1), position_error(2), -xe(kExtYaw));
   integrator_ += ts_ * output_error - ts_ * (current.design.Ec * out.phi);
-  command_ = out.command;
   return out;
 }
 

@@ -5,17 +5,25 @@
 /// system x = [xh; e] (14 design states + 4 integrators on y = [px py pz ψ]), a reference
 /// sequence along the scene's path, and the outcome of docs/design.md §3, at Ts = 0.02 s.
 ///
-/// Per period k (t = k Ts):
-///   y_k = sensors(plant);  FDD step with the command v_{k−1};  arm logic (below);
-///   xh = x̂k|k − x*;  v_k = u* + K [xh − x_c; e];  e ← e + Ts (ref − C xh) − Ts Ec φ(v_k);
-///   plant.Step(σ(v_k))  (σ: the command limit |v| ≤ 1; the plant applies the fault, clips, slews).
-/// Arms (common random numbers: the same seed gives the same noise in every arm):
-///   no_ftc        the fault-free controller keeps flying;
+/// Per period k (t = k Ts), one step each (FlightRun in flight.cc):
+///   1. envelope check on the true state (attitude, rotor speed, corridor, obstacles);
+///   2. sensing and diagnosis: y_k = sensors(plant); the arm's diagnosis steps with the modelled
+///      servo positions v_{k−1} and gives x̂k|k and, once known, a fault condition;
+///   3. the arm's decision: on the first condition the arm's reconfiguration accepts,
+///   4. reconfiguration: the planner evaluates (and may re-plan) at the current reference, the
+///      reconfiguration redesigns the remaining references, the integrator is carried over;
+///   5. reference switching;  6. control: xh = x̂k|k − x*;  v_k = u* + K [xh − x_c; e];
+///      e ← e + Ts (ref − C xh) − Ts Ec φ(v_k); plant.Step(σ(v_k)) (σ: |v| ≤ 1; the plant applies
+///      the fault, clips, slews);  7. recording (saturation, trace).
+/// Arms (arm.h; common random numbers: the same seed gives the same noise in every arm) are
+/// compositions of a diagnosis (diagnosis.h), a reconfiguration (reconfiguration.h) and a planner
+/// (planner.h), made by name from FlightContext::components (components.h). The shipped ones:
+///   no_ftc        the fault-free controller keeps flying (the chapter's FDD only records);
 ///   reconfig_only after isolation and identification (λ̂ valid) the controller is redesigned for
 ///                 B0 = B Λ̂ (λ̂ rounded down to the library grid);
 ///   shc           reconfig_only plus the evaluator (safety region, reference reachability) and
 ///                 re-planning of the remaining reference sequence with the post-fault design;
-///   oracle_fdd    the true fault is known at onset: redesign for the true Λ at t_fault.
+///   oracle_fdd    the true fault is known at onset: redesign (and evaluation) for the true Λ.
 ///
 /// A flight is a pure function of (context, spec, arm): no clock, no global state, no I/O.
 

@@ -2,3 +2,5 @@ shc_add_test(shc_flight_test SOURCES flight_test.cc DEPS shc::shc shc_test_suppo
 shc_add_test(shc_world_test SOURCES world_test.cc DEPS shc::shc shc_test_support LABELS scenario)
 shc_add_test(shc_components_test SOURCES components_test.cc DEPS shc::shc shc::campaign shc_test_support
              LABELS scenario)
+shc_add_test(shc_user_component_test SOURCES user_component_test.cc DEPS shc::shc shc::campaign shc_test_support
+             LABELS scenario)
