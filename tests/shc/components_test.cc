@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <memory>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -173,6 +174,8 @@ TEST(JointEkfComponentTest, LambdaHatWithinFiveHundredthsOfTheTruthThreeSecondsA
   }
   EXPECT_GT(checked, 1000);
   EXPECT_LE(worst, 0.05) << "max |λ̂ − 0.6| from onset + 3 s";
+  RecordProperty("max_abs_lambda_error_from_onset_plus_3s", std::to_string(worst));
+  RecordProperty("t_detect_minus_onset_s", std::to_string(*r.record.t_detect - spec.fault.onset_s));
   ASSERT_TRUE(r.record.lambda_hat.has_value());
   EXPECT_NEAR(*r.record.lambda_hat, 0.6, 0.05);
 }
