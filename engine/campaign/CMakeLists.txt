@@ -7,6 +7,7 @@ shc_add_library(campaign
     batch_writer.cc
     spec.cc
     spec_fields.cc
+    arm_spec.cc
     runner.cc
     record_json.cc
   DEPS shc::common Boost::boost shc::shc SQLite::SQLite3 Threads::Threads shc::io shc::model_io shc::fdd_io TBB::tbb

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
+#include "engine/campaign/arm_spec.h"
 #include "engine/common/check.h"
 #include "engine/model/parameter_path.h"
 
@@ -440,7 +441,16 @@ class TomlVisitor {
       r()->Error(node, name, "file '" + *resolved + "' does not exist or is not a regular file");
     }
   }
-  void Arms(const char* name, std::vector<Arm>* arms, const KeyInfo&);
+  // campaign.arms is read with the [arms] table, by ArmTables (arm_spec.h): a listed name may be
+  // defined there.
+  void Arms(const char* name, std::vector<ArmDefinition>*, const KeyInfo&) { arms_list_ = r()->Get(name); }
+  void ArmTables(const char* name, std::vector<ArmDefinition>* arms, const SectionInfo&) {
+    Reader& top = readers_.back();
+    const toml::table* definitions = top.SubTable(name);
+    for (Diagnostic& d : ReadArms(arms_list_, definitions, top.file(), ShippedComponents(), arms)) {
+      top.errors()->push_back(std::move(d));
+    }
+  }
   void Path(const char* name, std::vector<Vector3d>* path, Range extent, const KeyInfo&);
   void Obstacles(const char* name, std::vector<SphereObstacle>* obstacles, Range extent, const KeyInfo&);
   void SensorBias(const char* name, campaign::Dispersion* bias, std::optional<Vector3d>* axes, Range range,
@@ -463,32 +473,8 @@ class TomlVisitor {
   std::string base_directory_;
   CampaignSpec* spec_;
   std::deque<Reader> readers_;
+  const toml::node* arms_list_ = nullptr;
 };
-
-void TomlVisitor::Arms(const char* name, std::vector<Arm>* arms, const KeyInfo&) {
-  const toml::node* node = r()->Get(name);
-  if (node == nullptr) return;
-  const toml::array* arr = node->as_array();
-  if (arr == nullptr || arr->empty()) {
-    r()->Error(node, name, "must be a non-empty array of arm names (" + JoinedNamesIn(kArmNames) + ")");
-    return;
-  }
-  arms->clear();
-  for (std::size_t k = 0; k < arr->size(); ++k) {
-    const toml::node& e = (*arr)[k];
-    const auto* s = e.as_string();
-    const std::string key = std::string(name) + "[" + std::to_string(k) + "]";
-    const std::optional<Arm> arm = s != nullptr ? ArmFromName(s->get()) : std::nullopt;
-    if (!arm) {
-      r()->Error(&e, key, "must be one of " + JoinedNamesIn(kArmNames) + " (got " +
-                              (s != nullptr ? "\"" + s->get() + "\"" : std::string(io::TomlTypeName(e))) + ")");
-    } else if (std::find(arms->begin(), arms->end(), *arm) != arms->end()) {
-      r()->Error(&e, key, "arm \"" + s->get() + "\" appears twice");
-    } else {
-      arms->push_back(*arm);
-    }
-  }
-}
 
 void TomlVisitor::Path(const char* name, std::vector<Vector3d>* path, Range extent, const KeyInfo&) {
   const toml::node* node = r()->Get(name);
@@ -594,10 +580,14 @@ class JsonVisitor {
     Set(name, *d ? DispersionJson(**d) : Json());
   }
   void File(const char* name, const std::string* written, const std::string*, const KeyInfo&) { Set(name, *written); }
-  void Arms(const char* name, const std::vector<Arm>* arms, const KeyInfo&) {
+  void Arms(const char* name, const std::vector<ArmDefinition>* arms, const KeyInfo&) {
     Json j = Json::array();
-    for (Arm a : *arms) j.push_back(ArmName(a));
+    for (const ArmDefinition& a : *arms) j.push_back(a.name);
     Set(name, j);
+  }
+  // Only when an arm differs from the shipped arm of its name: a spec of shipped arms keeps its hash.
+  void ArmTables(const char* name, const std::vector<ArmDefinition>* arms, const SectionInfo&) {
+    if (HasUserArms(*arms)) Set(name, Json::parse(ArmDefinitionsJson(*arms)));
   }
   void Path(const char* name, const std::vector<Vector3d>* path, Range, const KeyInfo&) {
     Json j = Json::array();
@@ -669,10 +659,14 @@ class KeyVisitor {
   void File(const char* name, const std::string* written, const std::string*, const KeyInfo& info) {
     Add(name, "path", "a regular file", Json(*written).dump(), info);
   }
-  void Arms(const char* name, const std::vector<Arm>* arms, const KeyInfo& info) {
+  void Arms(const char* name, const std::vector<ArmDefinition>* arms, const KeyInfo& info) {
     Json j = Json::array();
-    for (Arm a : *arms) j.push_back(ArmName(a));
-    Add(name, "names", "distinct, among " + JoinedNamesIn(kArmNames), j.dump(), info);
+    for (const ArmDefinition& a : *arms) j.push_back(a.name);
+    Add(name, "names", "distinct; shipped (shc, reconfig_only, no_ftc, oracle_fdd) or defined in [arms.NAME]",
+        j.dump(), info);
+  }
+  void ArmTables(const char* name, const std::vector<ArmDefinition>*, const SectionInfo& info) {
+    Add(name, "table", "", "", KeyInfo{info.doc});
   }
   void Path(const char* name, const std::vector<Vector3d>*, Range range, const KeyInfo& info) {
     Add(name, "array of [n, e, d]", "non-empty, each coordinate " + DescribeRange(range), "[[0, 0, 0]]", info);

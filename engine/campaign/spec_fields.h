@@ -179,6 +179,9 @@ void VisitCampaignSpec(CampaignSpec* s, V* v) {
                {.doc = "keep every n-th control period (5 = 10 Hz)"});
   });
   VisitWorldSections(s, v);
+  v->ArmTables("arms", &s->arms,
+               {.doc = "user arms: [arms.NAME] with diagnosis, reconfiguration and planning, each a component name "
+                       "or { name = ..., parameters } (docs/components.md)"});
   // Tables kept in files of their own go here, one line each: a `Visit…(s, v)` template of their
   // keys. A table whose keys are names (like [plant]'s model parameters) is one visitor method of
   // its own, as Plant is, implemented by the three visitors of spec_fields.cc.

@@ -20,11 +20,17 @@ std::string SetsPath(const std::string& trace) {
 
 }  // namespace
 
-Arm ArmOrThrow(const std::string& name, const campaign::CampaignSpec& spec) {
+// The spec's arm of that name, else the shipped arm; "" = the spec's first.
+ArmDefinition ArmOrThrow(const std::string& name, const campaign::CampaignSpec& spec) {
   if (name.empty()) return spec.arms.front();
-  const std::optional<Arm> arm = ArmFromName(name);
-  if (!arm) throw InputError("--arm", "must be one of " + JoinedNamesIn(kArmNames) + " (got '" + name + "')");
-  return *arm;
+  for (const ArmDefinition& a : spec.arms) {
+    if (a.name == name) return a;
+  }
+  if (std::optional<ArmDefinition> shipped = ShippedArm(name)) return *shipped;
+  std::string names;
+  for (const ArmDefinition& a : spec.arms) names += (names.empty() ? "" : ", ") + a.name;
+  throw InputError("--arm", "must be an arm of the spec (" + names +
+                                ") or shipped (shc, reconfig_only, no_ftc, oracle_fdd) (got '" + name + "')");
 }
 
 void PrintRecord(const FlightRecord& r, bool json) {

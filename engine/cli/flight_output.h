@@ -12,7 +12,7 @@
 namespace shc::cli {
 
 /// The arm named `name` (--arm), or the spec's first arm for ""; InputError for another name.
-Arm ArmOrThrow(const std::string& name, const campaign::CampaignSpec& spec);
+ArmDefinition ArmOrThrow(const std::string& name, const campaign::CampaignSpec& spec);
 
 /// The record on stdout: a short text, or its JSON (campaign::FlightRecordToJson) when `json`.
 void PrintRecord(const FlightRecord& r, bool json);

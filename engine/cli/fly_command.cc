@@ -81,7 +81,7 @@ void RunFly(const FlyOptions& o) {
   std::vector<io::OutputTarget> outputs = TraceTargets(o.trace, o.trace_given);
   if (o.plot_given) outputs.push_back({"--plot", o.plot});
   CheckOutputsOrThrow(outputs, InputsOf(c));
-  const Arm arm = ArmOrThrow(o.arm, c.spec);
+  const ArmDefinition arm = ArmOrThrow(o.arm, c.spec);
   if (o.flight < 0 || o.flight >= c.spec.flights) {
     throw InputError("--flight", "must be in [0, " + std::to_string(c.spec.flights - 1) + "] (got " +
                                      std::to_string(o.flight) + ")");
@@ -111,7 +111,7 @@ void RegisterFlyCommand(CLI::App& app) {
   auto fly = std::make_shared<FlyOptions>();
   CLI::App* fly_cmd = app.add_subcommand("fly", "Fly one flight of a campaign spec and print its record");
   fly_cmd->add_option("spec", fly->spec, "Campaign spec (TOML)")->required();
-  fly_cmd->add_option("--arm", fly->arm, "Arm: shc, reconfig_only, no_ftc, oracle_fdd (default: the spec's first)");
+  fly_cmd->add_option("--arm", fly->arm, "Arm: one of the spec's, or shipped (shc, reconfig_only, no_ftc, oracle_fdd); default: the spec's first");
   fly_cmd->add_option("--fault", fly->fault, "Override the fault: ACTUATOR:LAMBDA@T[,bias=B] (abrupt) or none");
   fly_cmd->add_option("--seed", fly->seed, "Override the flight seed, an integer in [0, 2^64 - 1]")
       ->each([fly](const std::string&) { fly->has_seed = true; });

@@ -69,11 +69,11 @@ int RunReplay(const ReplayOptions& o) {
   std::vector<std::string> inputs = InputsOf(*c);
   inputs.push_back(o.db);
   CheckOutputsOrThrow(TraceTargets(o.trace, o.trace_given), inputs);
-  const Arm arm = ArmOrThrow(o.arm, c->spec);
-  Result<std::optional<FlightRecord>> row = store.ReadFlight(o.flight, ArmName(arm));
+  const ArmDefinition arm = ArmOrThrow(o.arm, c->spec);
+  Result<std::optional<FlightRecord>> row = store.ReadFlight(o.flight, arm.name);
   if (!row.ok()) throw InputError(row.errors());
   if (!row.value()) {
-    throw InputError("--flight", "no committed row for flight " + std::to_string(o.flight) + " arm " + ArmName(arm) +
+    throw InputError("--flight", "no committed row for flight " + std::to_string(o.flight) + " arm " + arm.name +
                                      " in " + o.db);
   }
   const FlightRecord& stored = *row.value();
@@ -107,10 +107,10 @@ int RunReplay(const ReplayOptions& o) {
     PrintRecord(replayed.record, false);
     if (match) {
       std::printf("replay of flight %lld arm %s matches its row bit for bit\n", static_cast<long long>(o.flight),
-                  ArmName(arm));
+                  arm.name.c_str());
     } else {
       std::printf("replay of flight %lld arm %s DIFFERS from its row in:", static_cast<long long>(o.flight),
-                  ArmName(arm));
+                  arm.name.c_str());
       for (const std::string& f : differ) std::printf(" %s", f.c_str());
       std::printf("\n");
     }

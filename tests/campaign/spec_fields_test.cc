@@ -87,7 +87,8 @@ TEST(SpecFieldsTest, TheResolvedSpecHasEveryKeyOfTheFieldList) {
   }
   std::set<std::string> list_keys;
   for (const SpecKey& k : CampaignSpecKeys()) {
-    if (k.members.empty()) list_keys.insert(k.key);
+    // [arms] is resolved only when it defines an arm (a spec of shipped arms keeps its hash).
+    if (k.members.empty() && k.key != "arms") list_keys.insert(k.key);
   }
   EXPECT_EQ(Difference(list_keys, json_keys), "") << "keys the resolved spec leaves out";
   EXPECT_EQ(Difference(json_keys, list_keys), "") << "resolved values no key of the list names";
