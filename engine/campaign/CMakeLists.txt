@@ -6,6 +6,8 @@ shc_add_library(campaign
     flight_row.cc
     batch_writer.cc
     spec.cc
+    spec_fields.cc
+    arm_spec.cc
     runner.cc
     record_json.cc
     stopping.cc
@@ -13,7 +15,7 @@ shc_add_library(campaign
     search.cc
     search_flights.cc
     search_run.cc
-  DEPS shc::common Boost::boost shc::shc SQLite::SQLite3 Threads::Threads shc::io shc::fdd_io TBB::tbb NLopt::nlopt
+  DEPS shc::common Boost::boost shc::shc SQLite::SQLite3 Threads::Threads shc::io shc::model_io shc::fdd_io TBB::tbb NLopt::nlopt
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 # The MPI driver (shc campaign run --mpi): a separate library, so only it and shc see MPI.

@@ -78,7 +78,7 @@ SearchPoint NominalPoint(const CampaignSpec& spec, int actuator) {
 
 FlightSpec SearchFlightSpec(const CampaignSpec& spec, const Design& design, const SearchPoint& point) {
   FlightSpec flight = SampleFlight(spec, design, 0).flight;
-  // As `shc fly --fault` builds it (ParseFault in engine/cli/campaign_commands.cc).
+  // As `shc fly --fault` builds it (ParseFault in engine/cli/fly_command.cc).
   model::ActuatorFault fault;
   fault.actuator = point.actuator;
   fault.kind = model::FaultKind::kAbrupt;
@@ -105,8 +105,8 @@ double RecordFieldValue(const FlightRecord& record, const std::string& name) {
   return finder.value;
 }
 
-std::string ReplayCommand(const std::string& spec_path, const SearchPoint& point, Arm arm) {
-  return "shc fly " + spec_path + " --flight 0 --arm " + ArmName(arm) + " --fault " +
+std::string ReplayCommand(const std::string& spec_path, const SearchPoint& point, const std::string& arm) {
+  return "shc fly " + spec_path + " --flight 0 --arm " + arm + " --fault " +
          model::ActuatorIndexName(point.actuator) + ":" + Round(point.lambda) + "@" + Round(point.onset_s) +
          ",bias=" + Round(point.bias) + " --seed " + std::to_string(point.seed);
 }

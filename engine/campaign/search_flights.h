@@ -55,6 +55,6 @@ double RecordFieldValue(const FlightRecord& record, const std::string& name);
 
 /// "shc fly SPEC --flight 0 --arm ARM --fault A:λ@t,bias=b --seed S" with every number printed
 /// to round-trip (17 significant digits).
-std::string ReplayCommand(const std::string& spec_path, const SearchPoint& point, Arm arm);
+std::string ReplayCommand(const std::string& spec_path, const SearchPoint& point, const std::string& arm);
 
 }  // namespace shc::campaign

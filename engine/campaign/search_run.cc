@@ -1,5 +1,6 @@
 #include "engine/campaign/search_run.h"
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
@@ -23,9 +24,12 @@ double Average(const std::vector<double>& values) {
 }  // namespace
 
 SearchFlightFunction FlySearchFlight(const Campaign& campaign, const Design& design, const FlightContext& context) {
-  return [&campaign, &design, &context](const SearchPoint& point, Arm arm) {
+  return [&campaign, &design, &context](const SearchPoint& point, const std::string& arm) {
     const FlightSpec flight = SearchFlightSpec(campaign.spec, design, point);
-    return FlySpec(context, flight, AppliedParametersJson(flight), arm).record;
+    const auto it = std::find_if(campaign.spec.arms.begin(), campaign.spec.arms.end(),
+                                 [&arm](const ArmDefinition& a) { return a.name == arm; });
+    SHC_CHECK(it != campaign.spec.arms.end()) << "arm " << arm << " is not one of the spec's arms";
+    return FlySpec(context, flight, AppliedParametersJson(flight), *it).record;
   };
 }
 
@@ -48,8 +52,8 @@ WorstCaseResult SearchRunner::WorstCase(int actuator) const {
     box.lower.push_back(support->first);
     box.upper.push_back(support->second);
   }
-  std::vector<Arm> arms{s.arm};
-  if (s.versus) arms.push_back(*s.versus);
+  std::vector<std::string> arms{s.arm};
+  if (!s.versus.empty()) arms.push_back(s.versus);
   const std::size_t seeds = static_cast<std::size_t>(s.seeds);
   tbb::task_arena arena(threads_);
   int iteration = 0;
@@ -96,7 +100,7 @@ std::vector<BoundaryResult> SearchRunner::Boundaries() const {
   SHC_CHECK(support.has_value()) << "fault.lambda is not dispersed (validated by the spec)";
   std::vector<BoundaryResult> results;
   for (int actuator : s.actuators) {
-    for (Arm arm : s.arms) {
+    for (const std::string& arm : s.arms) {
       for (double onset : s.onsets_s) {
         BoundaryResult r;
         r.actuator = actuator;

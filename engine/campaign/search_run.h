@@ -29,7 +29,7 @@ struct SearchFlight {
   int actuator = 0;
   int iteration = 0;        ///< objective call (worst case) or bisection step (boundary)
   SearchPoint point;
-  Arm arm = Arm::kShc;
+  std::string arm;
   FlightRecord record;
 };
 
@@ -43,7 +43,7 @@ struct WorstCaseResult {
 
 struct BoundaryResult {
   int actuator = 0;
-  Arm arm = Arm::kShc;
+  std::string arm;
   double onset_s = 0.0;
   std::vector<BisectionResult> per_seed;  ///< one bisection per seed j < k
   std::vector<std::uint64_t> seeds;
@@ -52,10 +52,10 @@ struct BoundaryResult {
 
 /// What a search point gives in an arm: a flight (FlySearchFlight) or, in tests, an analytic
 /// stand-in. Called concurrently; must be a pure function of its arguments.
-using SearchFlightFunction = std::function<FlightRecord(const SearchPoint& point, Arm arm)>;
+using SearchFlightFunction = std::function<FlightRecord(const SearchPoint& point, const std::string& arm)>;
 
 /// The record of `point` flown in `arm`, exactly as `shc fly --flight 0 --fault ... --seed` flies
-/// it. `campaign`, `design` and `context` must outlive the function.
+/// it. `campaign`, `design` and `context` must outlive the function; `arm` is one of the spec's arms.
 SearchFlightFunction FlySearchFlight(const Campaign& campaign, const Design& design, const FlightContext& context);
 
 /// Runs searches: construct once per spec, share between threads.
@@ -65,7 +65,7 @@ class SearchRunner {
   SearchRunner(const Campaign& campaign, SearchFlightFunction fly, int threads);
 
   /// fly(point, arm).
-  FlightRecord Fly(const SearchPoint& point, Arm arm) const { return fly_(point, arm); }
+  FlightRecord Fly(const SearchPoint& point, const std::string& arm) const { return fly_(point, arm); }
 
   /// The worst case of stratum `actuator` under spec.adaptive.search (mode worst_case).
   WorstCaseResult WorstCase(int actuator) const;

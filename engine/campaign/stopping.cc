@@ -69,7 +69,8 @@ std::optional<StopComparison> ReadComparison(Cursor* c) {
 
 }  // namespace
 
-Result<StoppingRule> ParseStoppingRule(std::string_view text, const std::vector<Arm>& arms, const Diagnostic& where) {
+Result<StoppingRule> ParseStoppingRule(std::string_view text, const std::vector<std::string>& arms,
+                                       const Diagnostic& where) {
   SHC_CHECK(!arms.empty()) << "a campaign has at least one arm";
   auto fail = [&](const std::string& rule) {
     Diagnostic d = where;
@@ -90,11 +91,10 @@ Result<StoppingRule> ParseStoppingRule(std::string_view text, const std::vector<
   if (c.Literal(",")) {
     if (c.Word() != "arm" || !c.Literal("=")) return fail(kGrammar);
     const std::string name = c.Word();
-    const std::optional<Arm> arm = ArmFromName(name);
     bool flown = false;
-    for (Arm a : arms) flown = flown || (arm && a == *arm);
+    for (const std::string& a : arms) flown = flown || a == name;
     if (!flown) return fail("arm '" + name + "' is not one of the campaign's arms");
-    rule.arm = *arm;
+    rule.arm = name;
   }
   if (!c.Literal(")")) return fail(kGrammar);
   const std::optional<StopComparison> comparison = ReadComparison(&c);
@@ -140,18 +140,18 @@ Status OutcomeTally::Write(const FlightRecord& record) {
 }
 
 void OutcomeTally::Remember(const FlightRecord& record) {
-  const std::optional<Arm> arm = ArmFromName(record.arm);
-  SHC_CHECK(arm.has_value()) << "unknown arm " << record.arm;
   SHC_CHECK(record.flight_index >= 0) << "negative flight index";
-  std::vector<signed char>& row = survived_[static_cast<std::size_t>(*arm)];
+  std::vector<signed char>& row = survived_[record.arm];
   const auto i = static_cast<std::size_t>(record.flight_index);
   if (row.size() <= i) row.resize(i + 1, -1);
   row[i] = Survived(record) ? 1 : 0;
 }
 
-OutcomeTally::Count OutcomeTally::CountEvents(Arm arm, StopEvent event, std::int64_t limit) const {
-  const std::vector<signed char>& row = survived_[static_cast<std::size_t>(arm)];
+OutcomeTally::Count OutcomeTally::CountEvents(const std::string& arm, StopEvent event, std::int64_t limit) const {
   Count count;
+  const auto it = survived_.find(arm);
+  if (it == survived_.end()) return count;
+  const std::vector<signed char>& row = it->second;
   const std::size_t end = std::min(row.size(), static_cast<std::size_t>(std::max<std::int64_t>(limit, 0)));
   for (std::size_t i = 0; i < end; ++i) {
     if (row[i] < 0) continue;

@@ -23,6 +23,7 @@
 /// Thread-safety: the parse functions are pure; OutcomeTally is a ResultSink (one writer thread).
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -43,7 +44,7 @@ struct StoppingRule {
   std::string text;  ///< as written
   StopBound bound = StopBound::kHalfwidth;
   StopEvent event = StopEvent::kSurvive;
-  Arm arm = Arm::kShc;
+  std::string arm = "shc";  ///< the arm's name (spec arms)
   StopComparison comparison = StopComparison::kLessEqual;
   double threshold = 0.0;
 };
@@ -57,7 +58,8 @@ struct StoppingSpec {
 
 /// Parses `text` for a campaign flying `arms` (the first is the default arm). A broken rule is
 /// one Diagnostic naming `key` ("--until" or "stopping.rule") at (file, line, column).
-Result<StoppingRule> ParseStoppingRule(std::string_view text, const std::vector<Arm>& arms, const Diagnostic& where);
+Result<StoppingRule> ParseStoppingRule(std::string_view text, const std::vector<std::string>& arms,
+                                       const Diagnostic& where);
 
 /// The value the rule compares: halfwidth = (upper − lower)/2, width, lower or upper.
 double BoundValue(const StoppingRule& rule, double lower, double upper);
@@ -85,12 +87,12 @@ class OutcomeTally final : public ResultSink {
     std::uint64_t k = 0;
     std::uint64_t n = 0;
   };
-  Count CountEvents(Arm arm, StopEvent event, std::int64_t limit) const;
+  Count CountEvents(const std::string& arm, StopEvent event, std::int64_t limit) const;
 
  private:
   ResultSink* inner_;
   // [arm][flight_index]: −1 not seen, 0 failed, 1 survived.
-  std::vector<std::vector<signed char>> survived_ = std::vector<std::vector<signed char>>(kNumArms);
+  std::map<std::string, std::vector<signed char>> survived_;
 };
 
 }  // namespace shc::campaign

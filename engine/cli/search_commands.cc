@@ -44,7 +44,7 @@ Json FlightsJson(const std::vector<campaign::SearchFlight>& flights, const std::
   Json out = Json::array();
   for (const campaign::SearchFlight& f : flights) {
     out.push_back({{"design", "search"}, {"stratum", model::ActuatorIndexName(f.actuator)}, {"iteration", f.iteration},
-                   {"point", PointJson(f.point)}, {"arm", ArmName(f.arm)},
+                   {"point", PointJson(f.point)}, {"arm", f.arm},
                    {"outcome", FlightOutcomeName(f.record.outcome)},
                    {"survived", campaign::Survived(f.record)},
                    {"replay", campaign::ReplayCommand(spec, f.point, f.arm)},
@@ -59,9 +59,9 @@ Json WorstCaseJson(const campaign::SearchSpec& s, const campaign::WorstCaseResul
   Json replays = Json::array();
   for (std::int64_t j = 0; j < s.seeds; ++j) {
     campaign::SearchPoint p = w.worst;
-    p.seed = w.flights.empty() ? p.seed : w.flights[static_cast<std::size_t>(j) * (s.versus ? 2 : 1)].point.seed;
+    p.seed = w.flights.empty() ? p.seed : w.flights[static_cast<std::size_t>(j) * (s.versus.empty() ? 1 : 2)].point.seed;
     replays.push_back(campaign::ReplayCommand(spec, p, s.arm));
-    if (s.versus) replays.push_back(campaign::ReplayCommand(spec, p, *s.versus));
+    if (!s.versus.empty()) replays.push_back(campaign::ReplayCommand(spec, p, s.versus));
   }
   return {{"stratum", model::ActuatorIndexName(w.actuator)}, {"x", x}, {"value", w.optimum.value},
           {"evaluations", w.optimum.evaluations.size()}, {"flights", w.flights.size()},
@@ -85,7 +85,7 @@ Json BoundaryJson(const campaign::BoundaryResult& b) {
     }
     seeds.push_back(one);
   }
-  return {{"stratum", model::ActuatorIndexName(b.actuator)}, {"arm", ArmName(b.arm)}, {"t_fault_s", b.onset_s},
+  return {{"stratum", model::ActuatorIndexName(b.actuator)}, {"arm", b.arm}, {"t_fault_s", b.onset_s},
           {"per_seed", seeds}, {"band", any ? Json::array({lo, hi}) : Json()}};
 }
 
@@ -94,7 +94,7 @@ void PrintWorstCase(const campaign::SearchSpec& s, const Json& w) {
   for (const auto& [key, value] : w.at("x").items()) x += " " + key + "=" + std::to_string(value.get<double>());
   std::printf("worst case, stratum %s: %s %s(%s%s%s) = %.9g at%s; %zu evaluations, %zu flights (DIRECT-L: %s, local: %s)\n",
               w.at("stratum").get<std::string>().c_str(), s.maximise ? "max" : "min", s.objective.c_str(),
-              ArmName(s.arm), s.versus ? " - " : "", s.versus ? ArmName(*s.versus) : "", w.at("value").get<double>(),
+              s.arm.c_str(), s.versus.empty() ? "" : " - ", s.versus.c_str(), w.at("value").get<double>(),
               x.c_str(), w.at("evaluations").get<std::size_t>(), w.at("flights").get<std::size_t>(),
               w.at("global_termination").get<std::string>().c_str(), w.at("local_termination").get<std::string>().c_str());
   for (const Json& r : w.at("replay")) std::printf("  replay: %s\n", r.get<std::string>().c_str());
@@ -167,7 +167,7 @@ void RunSearch(const SearchOptions& o) {
 void RegisterSearchCommands(CLI::App& app) {
   const std::vector<CLI::App*> found =
       app.get_subcommands([](CLI::App* sub) { return sub->get_name() == "campaign"; });
-  if (found.empty()) return;  // registered after RegisterCampaignCommands
+  if (found.empty()) return;  // registered after RegisterCampaignRunCommand
   auto o = std::make_shared<SearchOptions>();
   CLI::App* cmd = found.front()->add_subcommand(
       "search", "Worst-case or boundary search of a spec's [search] table (docs/adaptive.md). Exit 0 done, 2 bad input");

@@ -30,8 +30,9 @@ std::optional<campaign::StoppingSpec> StoppingOrThrow(const campaign::Campaign& 
                                                       bool until_given, const campaign::Slice& slice) {
   campaign::StoppingSpec stopping = c.spec.adaptive.stopping;
   if (until_given) {
-    Result<campaign::StoppingRule> rule =
-        campaign::ParseStoppingRule(until, c.spec.arms, Diagnostic{"", 0, 0, "--until", ""});
+    std::vector<std::string> arms;
+    for (const ArmDefinition& a : c.spec.arms) arms.push_back(a.name);
+    Result<campaign::StoppingRule> rule = campaign::ParseStoppingRule(until, arms, Diagnostic{"", 0, 0, "--until", ""});
     if (!rule.ok()) throw InputError(rule.errors());
     stopping.rule = rule.value();
   }
@@ -83,7 +84,7 @@ Result<campaign::RunSummary> RunCampaignWithStopping(const campaign::Campaign& c
                "sequence [%.6f, %.6f] (half-width %.6f); fixed-n Wilson [%.6f, %.6f], not valid after a "
                "data-dependent stop\n",
                met ? "rule met" : "rule NOT met", static_cast<long long>(limit - 1),
-               met ? "stopped" : "flights exhausted", EventName(rule.event), ArmName(rule.arm),
+               met ? "stopped" : "flights exhausted", EventName(rule.event), rule.arm.c_str(),
                static_cast<unsigned long long>(count.k), static_cast<unsigned long long>(count.n),
                count.n > 0 ? static_cast<double>(count.k) / static_cast<double>(count.n) : 0.0, stopping->confidence,
                sequence.lower, sequence.upper, 0.5 * (sequence.upper - sequence.lower), wilson.lower, wilson.upper);

@@ -84,7 +84,7 @@ Coverage UnderStopping(const campaign::StoppingRule& rule, double p, std::uint64
 }
 
 campaign::StoppingRule Rule(const char* text) {
-  Result<campaign::StoppingRule> rule = campaign::ParseStoppingRule(text, {Arm::kShc}, Diagnostic{});
+  Result<campaign::StoppingRule> rule = campaign::ParseStoppingRule(text, std::vector<std::string>{"shc"}, Diagnostic{});
   EXPECT_TRUE(rule.ok());
   return rule.value();
 }

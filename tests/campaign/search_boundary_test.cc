@@ -45,7 +45,7 @@ TEST(BoundarySearch, BisectionAgreesWithABruteForceGridInHover) {
   bool previous = false;
   for (int i = steps; i >= 0; --i) {
     point.lambda = i * kGridStep;
-    const bool survived = Survived(runner.Fly(point, Arm::kNoFtc));
+    const bool survived = Survived(runner.Fly(point, "no_ftc"));
     if (i < steps && survived != previous) ++transitions;
     previous = survived;
     if (survived && lowest_survivor == i + 1) lowest_survivor = i;

@@ -33,10 +33,10 @@ Campaign LoadOrDie(const std::string& text) {
 // A smooth stand-in for a flight: max_tracking_error_m peaks at (λ, t) = (0.3712, 9.25) with
 // value 2 + stratum; the no_ftc arm adds 0.5 (for the difference objective).
 constexpr double kPeakLambda = 0.3712, kPeakOnset = 9.25;
-FlightRecord Analytic(const SearchPoint& p, Arm arm) {
+FlightRecord Analytic(const SearchPoint& p, const std::string& arm) {
   FlightRecord r;
   const double dl = p.lambda - kPeakLambda, dt = (p.onset_s - kPeakOnset) / 10.0;
-  r.max_tracking_error_m = 2.0 + p.actuator - (dl * dl + 0.5 * dt * dt + 0.3 * dl * dt) + (arm == Arm::kNoFtc ? 0.5 : 0.0);
+  r.max_tracking_error_m = 2.0 + p.actuator - (dl * dl + 0.5 * dt * dt + 0.3 * dl * dt) + (arm == "no_ftc" ? 0.5 : 0.0);
   r.outcome = p.lambda > 0.4321 ? FlightOutcome::kReachedGoal : FlightOutcome::kLostControl;
   return r;
 }
