@@ -88,7 +88,8 @@ void CheckStrata(io::StrictTomlReader* r, const CampaignSpec& spec, SearchSpec* 
 
 void CheckStoppingTable(io::StrictTomlReader* r, CampaignSpec* spec) {
   const toml::node* node = r->table().get("rule");
-  if (node == nullptr || spec->adaptive.stopping_rule_text.empty()) return;  // reported by the reader
+  // An absent or empty rule, or no arm (a broken campaign.arms), is reported by the reader.
+  if (node == nullptr || spec->adaptive.stopping_rule_text.empty() || spec->arms.empty()) return;
   Diagnostic where;
   Result<StoppingRule> rule = ParseStoppingRule(spec->adaptive.stopping_rule_text, ArmNames(*spec), where);
   if (rule.ok()) {
@@ -102,6 +103,7 @@ void CheckSearchTable(io::StrictTomlReader* r, CampaignSpec* spec) {
   SearchSpec& s = spec->adaptive.search;
   s.present = true;
   const std::vector<std::string> arms = ArmNames(*spec);
+  if (arms.empty()) return;  // campaign.arms is broken: reported there
   CheckArm(r, "arm", arms, &s.arm);
   CheckArm(r, "versus", arms, &s.versus);
   if (s.arm.empty()) s.arm = arms.front();

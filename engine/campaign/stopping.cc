@@ -22,10 +22,14 @@ class Cursor {
     pos_ += token.size();
     return true;
   }
-  std::string Word() {
+  // Letters, digits, '_' (and '-' with `dash`: arm names, arm_spec.cc).
+  std::string Word(bool dash = false) {
     Skip();
     const std::size_t start = pos_;
-    while (pos_ < text_.size() && (std::isalnum(static_cast<unsigned char>(text_[pos_])) || text_[pos_] == '_')) ++pos_;
+    while (pos_ < text_.size() && (std::isalnum(static_cast<unsigned char>(text_[pos_])) || text_[pos_] == '_' ||
+                                   (dash && text_[pos_] == '-'))) {
+      ++pos_;
+    }
     return std::string(text_.substr(start, pos_ - start));
   }
   std::optional<double> Number() {
@@ -90,7 +94,7 @@ Result<StoppingRule> ParseStoppingRule(std::string_view text, const std::vector<
   if (!c.Literal(")")) return fail(kGrammar);
   if (c.Literal(",")) {
     if (c.Word() != "arm" || !c.Literal("=")) return fail(kGrammar);
-    const std::string name = c.Word();
+    const std::string name = c.Word(/*dash=*/true);
     bool flown = false;
     for (const std::string& a : arms) flown = flown || a == name;
     if (!flown) return fail("arm '" + name + "' is not one of the campaign's arms");
