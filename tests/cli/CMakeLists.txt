@@ -18,3 +18,5 @@ shc_add_cli_test(cli_fuzz_test SOURCES fuzz_cli_test.cc DEPS shc_test_support LA
 # The demo slice's content hash measured at main fe272db (before the flight loop's components).
 shc_add_cli_test(cli_arms_test SOURCES arms_cli_test.cc DEPS SQLite::SQLite3 shc_test_support LABELS cli TIMEOUT 600)
 target_compile_definitions(cli_arms_test PRIVATE DEMO_LIMIT_40_HASH="6758c6119eb72d2d")
+# campaign run --until / [stopping], campaign search (docs/adaptive.md)
+shc_add_cli_test(cli_adaptive_test SOURCES adaptive_cli_test.cc DEPS SQLite::SQLite3 nlohmann_json::nlohmann_json shc_test_support LABELS cli TIMEOUT 600)
