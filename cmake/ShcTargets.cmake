@@ -16,6 +16,12 @@ function(shc_target_defaults target)
   target_compile_options(${target} PRIVATE ${SHC_WARNING_FLAGS})
   if(SHC_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=${SHC_SANITIZE} -fno-omit-frame-pointer)
+    # GCC 12's flow analysis is changed by the sanitizers' instrumentation and reports false
+    # -Wmaybe-uninitialized inside libstdc++ (std::regex's std::function states at -O1); the
+    # plain build keeps the warning.
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized)
+    endif()
     target_link_options(${target} PUBLIC -fsanitize=${SHC_SANITIZE})
   endif()
 endfunction()
