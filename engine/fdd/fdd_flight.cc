@@ -1,18 +1,13 @@
 #include "engine/fdd/fdd_flight.h"
 
 #include <cmath>
-#include <limits>
 #include <numbers>
 
 #include "engine/common/check.h"
-#include "engine/common/random.h"
-#include "engine/model/plant.h"
-#include "engine/model/sensors.h"
+#include "engine/fdd/hover_loop.h"
 
 namespace shc::fdd {
 namespace {
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
 model::TrimResult CheckedTrim(const model::HeliParameters& params) {
   model::TrimResult trim = model::Trim(params, 0.0);
   SHC_CHECK(trim.converged) << "hover trim did not converge, residual " << trim.residual_max;
@@ -20,14 +15,7 @@ model::TrimResult CheckedTrim(const model::HeliParameters& params) {
 }
 }  // namespace
 
-const char* ToString(FddFlightOutcome outcome) {
-  switch (outcome) {
-    case FddFlightOutcome::kCompleted: return "completed";
-    case FddFlightOutcome::kLostControl: return "lost_control";
-    case FddFlightOutcome::kFilterDiverged: return "filter_diverged";
-  }
-  return "?";
-}
+const char* ToString(FddFlightOutcome outcome) { return NameIn(kFddFlightOutcomeNames, outcome); }
 
 FddFlightSetup MakeFddFlightSetup(const model::HeliParameters& params,
                                   const Matrix<kInputs, kStates>& gain) {
@@ -37,23 +25,17 @@ FddFlightSetup MakeFddFlightSetup(const model::HeliParameters& params,
 
 FddFlightResult FlyFddFlight(const FddFlightSetup& setup, const FddFlightSpec& spec,
                              const LnnWeights& weights, std::vector<FddTraceRow>* trace) {
-  const double ts = setup.params.integration.control_period_s;
-  const long steps = std::lround(spec.duration_s / ts);
-  model::Plant plant(setup.params, setup.trim.state, setup.trim.servos);
-  plant.SetFault(spec.fault);
-  model::SensorModel sensors(setup.params.sensors, RandomStream(spec.seed, spec.index, StreamId("sensors")));
   FaultDiagnoser fdd(setup.model, weights, spec.fdd);
   const State& x_trim = setup.model.trim_state();
   const Input& u_trim = setup.model.trim_input();
   fdd.Reset(x_trim);
 
   FddFlightResult result;
-  result.t_fault = spec.fault.active() ? spec.fault.onset_s : kNaN;
   double lambda_sum = 0.0;
   long lambda_count = 0;
-  if (trace != nullptr) trace->reserve(trace->size() + static_cast<std::size_t>(steps));
+  if (trace != nullptr) trace->reserve(trace->size() + static_cast<std::size_t>(HoverSteps(setup, spec.duration_s)));
 
-  for (long k = 1; k <= steps; ++k) {
+  const auto command = [&](const model::Plant& plant) {
     const State x_true_prev = DesignStateOf(plant.state());
     const State& x_fb = spec.feedback_from_estimate ? fdd.ekf().state() : x_true_prev;
     Input v = u_trim + setup.gain * (x_fb - x_trim);
@@ -63,21 +45,12 @@ FddFlightResult FlyFddFlight(const FddFlightSetup& setup, const FddFlightSpec& s
                            (plant.time() - fdd.bank().isolate_time());
       v(isolated) += spec.dither_amplitude * std::sin(phase);
     }
-    v = v.cwiseMax(-1.0).cwiseMin(1.0);
-    plant.Step(v);
-    const double t = plant.time();
-    result.t_end = t;
-    if (!plant.finite()) {
-      result.outcome = FddFlightOutcome::kLostControl;
-      break;
-    }
-    const State x_true = DesignStateOf(plant.state());
-    const model::Measurement y = sensors.Measure(plant.state());
+    return Input(v.cwiseMax(-1.0).cwiseMin(1.0));
+  };
+  const auto observe = [&](const model::Plant& plant, double t, const Input& v, const model::Measurement& y,
+                           const State& x_true) {
     const DiagnoserStep step = fdd.Step(t, v, y);
-    if (!step.ok) {
-      result.outcome = FddFlightOutcome::kFilterDiverged;
-      break;
-    }
+    if (!step.ok) return false;
     double nees = 0.0;
     if (t >= spec.nees_start_s - 1e-9) {
       nees = Nees(x_true, fdd.ekf().state(), fdd.ekf().covariance());
@@ -105,12 +78,10 @@ FddFlightResult FlyFddFlight(const FddFlightSetup& setup, const FddFlightSpec& s
       row.variance = fdd.ekf().covariance().diagonal();
       trace->push_back(row);
     }
-    if (std::abs(x_true(6)) > spec.lost_attitude_rad || std::abs(x_true(7)) > spec.lost_attitude_rad ||
-        x_true.head<3>().norm() > spec.lost_position_m) {
-      result.outcome = FddFlightOutcome::kLostControl;
-      break;
-    }
-  }
+    return true;
+  };
+  FlyHoverLoop(setup, spec, result, command, observe);
+
   const WssrDetector& detector = fdd.detector();
   result.detected = detector.detected();
   result.t_alarm = detector.alarm_time();

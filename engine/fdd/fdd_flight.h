@@ -19,9 +19,11 @@
 /// StreamId("sensors"))). No I/O, no clock, no threads. The optional trace allocates; the
 /// FDD itself does not.
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
+#include "engine/common/names.h"
 #include "engine/fdd/diagnoser.h"
 #include "engine/model/actuators.h"
 #include "engine/model/parameters.h"
@@ -41,22 +43,33 @@ struct FddFlightSetup {
 FddFlightSetup MakeFddFlightSetup(const model::HeliParameters& params,
                                   const Matrix<kInputs, kStates>& gain);
 
-struct FddFlightSpec {
+/// What both FDD-only hover flights (this one and joint_flight.h) are given: the seeds, the
+/// fault and the envelope of their common step loop (hover_loop.h).
+struct HoverFlightConditions {
   std::uint64_t seed = 1;
   std::uint64_t index = 0;
   double duration_s = 60.0;
   model::ActuatorFault fault;          ///< inactive: fault-free flight
-  bool feedback_from_estimate = true;  ///< false: feed back the true state
-  DiagnoserOptions fdd;
-  double dither_amplitude = 0.0;       ///< added to the isolated servo after isolation [norm.]
-  double dither_frequency_hz = 1.0;
   double nees_start_s = 2.0;           ///< NEES accumulated from this time (after the transient)
-  double lambda_mean_window_s = 5.0;   ///< mean λ̂ over this long after isolation
   double lost_attitude_rad = 1.0;      ///< |φ| or |θ| beyond this: lost control
   double lost_position_m = 50.0;
 };
 
+struct FddFlightSpec : HoverFlightConditions {
+  bool feedback_from_estimate = true;  ///< false: feed back the true state
+  DiagnoserOptions fdd;
+  double dither_amplitude = 0.0;       ///< added to the isolated servo after isolation [norm.]
+  double dither_frequency_hz = 1.0;
+  double lambda_mean_window_s = 5.0;   ///< mean λ̂ over this long after isolation
+};
+
 enum class FddFlightOutcome { kCompleted, kLostControl, kFilterDiverged };
+/// The outcomes' printable names (common/names.h).
+inline constexpr std::array<NamedValue<FddFlightOutcome>, 3> kFddFlightOutcomeNames{{
+    {FddFlightOutcome::kCompleted, "completed"},
+    {FddFlightOutcome::kLostControl, "lost_control"},
+    {FddFlightOutcome::kFilterDiverged, "filter_diverged"},
+}};
 const char* ToString(FddFlightOutcome outcome);
 
 struct FddTraceRow {
@@ -75,24 +88,29 @@ struct FddTraceRow {
   State variance = State::Zero();         ///< diag(Pk|k)
 };
 
-struct FddFlightResult {
+/// What both FDD-only hover flights report: how the loop ended, when the fault came and was
+/// detected and isolated, and the NEES of the state estimate.
+struct HoverFlightResult {
   FddFlightOutcome outcome = FddFlightOutcome::kCompleted;
   double t_end = 0.0;
   double t_fault = 0.0;                  ///< NaN for a fault-free flight
   bool detected = false;
   double t_alarm = 0.0, t_detect = 0.0, t_first_exceedance = 0.0;  ///< NaN when absent
-  double max_wssr = 0.0;
-  double max_persistent_wssr = 0.0;      ///< calibration statistic (detector.h)
   int isolated_actuator = -1;            ///< at the end of the flight
   double t_isolate = 0.0;                ///< first isolation; NaN if none
+  double nees_sum = 0.0;                 ///< Σ NEES from nees_start_s
+  long nees_count = 0;                   ///< samples of nees_sum
+  double NeesMean() const { return nees_count > 0 ? nees_sum / static_cast<double>(nees_count) : 0.0; }
+};
+
+struct FddFlightResult : HoverFlightResult {
+  double max_wssr = 0.0;
+  double max_persistent_wssr = 0.0;      ///< calibration statistic (detector.h)
   int isolation_switches = 0;
   double lambda_hat = 1.0;               ///< last λ̂ (window estimate)
   double lambda_hat_mean = 1.0;          ///< mean λ̂ over lambda_mean_window_s after isolation
   bool bias_identified = false;
   double bias_hat = 0.0;
-  double nees_sum = 0.0;                 ///< Σ NEES from nees_start_s
-  long nees_count = 0;
-  double NeesMean() const { return nees_count > 0 ? nees_sum / static_cast<double>(nees_count) : 0.0; }
 };
 
 FddFlightResult FlyFddFlight(const FddFlightSetup& setup, const FddFlightSpec& spec,

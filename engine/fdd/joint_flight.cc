@@ -5,10 +5,8 @@
 
 #include <Eigen/Cholesky>
 
-#include "engine/common/random.h"
 #include "engine/fdd/ekf.h"
-#include "engine/model/plant.h"
-#include "engine/model/sensors.h"
+#include "engine/fdd/hover_loop.h"
 
 namespace shc::fdd {
 namespace {
@@ -18,11 +16,6 @@ Effectiveness TrueEffectiveness(const model::ActuatorFault& fault, double t) {
   Effectiveness lambda = Effectiveness::Ones();
   if (fault.active()) lambda(fault.actuator) = model::HealthAt(fault, t, 0.0).effectiveness;
   return lambda;
-}
-
-bool LostControl(const JointFlightSpec& spec, const State& x) {
-  return std::abs(x(6)) > spec.lost_attitude_rad || std::abs(x(7)) > spec.lost_attitude_rad ||
-         x.head<3>().norm() > spec.lost_position_m;
 }
 
 void Finish(const JointDiagnoser& fdd, JointFlightResult& result) {
@@ -47,36 +40,22 @@ double JointNees(const JointState& truth, const JointState& estimate, const Join
 
 JointFlightResult FlyJointFlight(const FddFlightSetup& setup, const JointFlightSpec& spec,
                                  std::vector<JointTraceRow>* trace) {
-  const double ts = setup.params.integration.control_period_s;
-  const long steps = std::lround(spec.duration_s / ts);
-  model::Plant plant(setup.params, setup.trim.state, setup.trim.servos);
-  plant.SetFault(spec.fault);
-  model::SensorModel sensors(setup.params.sensors, RandomStream(spec.seed, spec.index, StreamId("sensors")));
   JointDiagnoser fdd(setup.model, spec.fdd);
   const State& x_trim = setup.model.trim_state();
   fdd.Reset(x_trim);
 
   JointFlightResult result;
-  result.t_fault = spec.fault.active() ? spec.fault.onset_s : kNaN;
   result.t_settled = kNaN;
-  if (trace != nullptr) trace->reserve(trace->size() + static_cast<std::size_t>(steps));
-  for (long k = 1; k <= steps; ++k) {
-    const Input v = (setup.model.trim_input() + setup.gain * (fdd.filter().model_state() - x_trim))
-                        .cwiseMax(-1.0)
-                        .cwiseMin(1.0);
-    plant.Step(v);
-    const double t = plant.time();
-    result.t_end = t;
-    if (!plant.finite()) {
-      result.outcome = FddFlightOutcome::kLostControl;
-      break;
-    }
-    const State x_true = DesignStateOf(plant.state());
-    const JointDiagnoserStep step = fdd.Step(t, v, sensors.Measure(plant.state()));
-    if (!step.ok) {
-      result.outcome = FddFlightOutcome::kFilterDiverged;
-      break;
-    }
+  if (trace != nullptr) trace->reserve(trace->size() + static_cast<std::size_t>(HoverSteps(setup, spec.duration_s)));
+  const auto command = [&](const model::Plant&) {
+    return Input((setup.model.trim_input() + setup.gain * (fdd.filter().model_state() - x_trim))
+                     .cwiseMax(-1.0)
+                     .cwiseMin(1.0));
+  };
+  const auto observe = [&](const model::Plant&, double t, const Input& v, const model::Measurement& y,
+                           const State& x_true) {
+    const JointDiagnoserStep step = fdd.Step(t, v, y);
+    if (!step.ok) return false;
     JointState truth;
     truth << x_true, TrueEffectiveness(spec.fault, t);
     const Effectiveness lambda_error = truth.segment<kFailable>(kJointEffectiveness.start) - step.lambda_hat;
@@ -96,11 +75,9 @@ JointFlightResult FlyJointFlight(const FddFlightSetup& setup, const JointFlightS
       trace->push_back({t, step.lambda_hat, truth.segment<kFailable>(kJointEffectiveness.start),
                         step.lambda_sigma, step.band.deviation, nees});
     }
-    if (LostControl(spec, x_true)) {
-      result.outcome = FddFlightOutcome::kLostControl;
-      break;
-    }
-  }
+    return true;
+  };
+  FlyHoverLoop(setup, spec, result, command, observe);
   Finish(fdd, result);
   return result;
 }

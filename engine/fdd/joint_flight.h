@@ -17,7 +17,6 @@
 /// |λ̂_i − λ_i(t)| ≤ settle_tolerance until the end of the flight (λ_i(t) the true AHC).
 /// Deterministic; no I/O, clock or threads; the optional trace allocates, the flight does not.
 
-#include <cstdint>
 #include <vector>
 
 #include "engine/fdd/fdd_flight.h"
@@ -25,16 +24,9 @@
 
 namespace shc::fdd {
 
-struct JointFlightSpec {
-  std::uint64_t seed = 1;
-  std::uint64_t index = 0;
-  double duration_s = 60.0;
-  model::ActuatorFault fault;  ///< inactive: fault-free flight
+struct JointFlightSpec : HoverFlightConditions {
   JointDiagnoserOptions fdd;
-  double nees_start_s = 2.0;
   double settle_tolerance = 0.05;
-  double lost_attitude_rad = 1.0;
-  double lost_position_m = 50.0;
 };
 
 struct JointTraceRow {
@@ -46,23 +38,17 @@ struct JointTraceRow {
   double nees = 0.0;
 };
 
-struct JointFlightResult {
-  FddFlightOutcome outcome = FddFlightOutcome::kCompleted;
-  double t_end = 0.0;
-  double t_fault = 0.0;       ///< NaN for a fault-free flight
-  bool detected = false;
-  double t_alarm = 0.0, t_detect = 0.0, t_first_exceedance = 0.0;  ///< NaN when absent
-  int isolated_actuator = -1;
-  double t_isolate = 0.0;     ///< = t_detect; NaN if none
+/// The joint flight's figures beyond HoverFlightResult. There, t_isolate = t_detect (the band
+/// rule isolates as it detects), nees_sum is the NEES of the 18-state estimate, and nees_count
+/// counts the samples of all three sums.
+struct JointFlightResult : HoverFlightResult {
   Effectiveness lambda_hat = Effectiveness::Ones();  ///< at the end of the flight
   double max_persistent_deviation = 0.0;             ///< band-rule calibration statistic
   /// First time from which every |λ̂_i − λ_i| ≤ settle_tolerance to the end; NaN if never.
   double t_settled = 0.0;
-  double nees_sum = 0.0, nees_model_sum = 0.0;  ///< Σ NEES (18 states; 14-state block)
-  double nis_sum = 0.0;                         ///< Σ NIS νᵀ S⁻¹ ν (12 measurements)
-  long nees_count = 0;                          ///< samples of the three sums
+  double nees_model_sum = 0.0;  ///< Σ NEES of the 14-state model block
+  double nis_sum = 0.0;         ///< Σ NIS νᵀ S⁻¹ ν (12 measurements)
   double NisMean() const { return nees_count > 0 ? nis_sum / static_cast<double>(nees_count) : 0.0; }
-  double NeesMean() const { return nees_count > 0 ? nees_sum / static_cast<double>(nees_count) : 0.0; }
   double NeesModelMean() const {
     return nees_count > 0 ? nees_model_sum / static_cast<double>(nees_count) : 0.0;
   }
