@@ -85,23 +85,10 @@ std::uint64_t Design::Permutation::operator()(std::uint64_t i, std::uint64_t n) 
   return HashedPermute(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(n), key);
 }
 
-const char* ToString(DesignKind kind) {
-  switch (kind) {
-    case DesignKind::kMonteCarlo:
-      return "mc";
-    case DesignKind::kLatinHypercube:
-      return "lhs";
-    case DesignKind::kSobol:
-      return "sobol";
-  }
-  return "unknown";
-}
+const char* ToString(DesignKind kind) { return NameIn(kDesignKindNames, kind); }
 
 std::optional<DesignKind> ParseDesignKind(std::string_view name) {
-  if (name == "mc") return DesignKind::kMonteCarlo;
-  if (name == "lhs") return DesignKind::kLatinHypercube;
-  if (name == "sobol") return DesignKind::kSobol;
-  return std::nullopt;
+  return FromNameIn(kDesignKindNames, name);
 }
 
 std::vector<Diagnostic> ValidateDesign(DesignKind kind, std::uint64_t num_flights,

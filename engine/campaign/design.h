@@ -43,17 +43,25 @@
 /// Thread-safety: a constructed Design is immutable; PointFor() is const and may be called from
 /// any number of threads.
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string_view>
 #include <vector>
 
+#include "engine/common/names.h"
 #include "engine/common/result.h"
 
 namespace shc::campaign {
 
 /// The designs a campaign spec can name ("mc", "lhs", "sobol").
 enum class DesignKind { kMonteCarlo, kLatinHypercube, kSobol };
+/// The designs' names (common/names.h), as a spec writes them.
+inline constexpr std::array<NamedValue<DesignKind>, 3> kDesignKindNames{{
+    {DesignKind::kMonteCarlo, "mc"},
+    {DesignKind::kLatinHypercube, "lhs"},
+    {DesignKind::kSobol, "sobol"},
+}};
 
 const char* ToString(DesignKind kind);
 std::optional<DesignKind> ParseDesignKind(std::string_view name);

@@ -265,15 +265,7 @@ AntiWindupResult Synthesize(const ExtendedSystem& sys, const LqrWeights& weights
 
 }  // namespace
 
-const char* ToString(AntiWindupOutcome outcome) {
-  switch (outcome) {
-    case AntiWindupOutcome::kSuccess:
-      return "success";
-    case AntiWindupOutcome::kInfeasibleSynthesis:
-      return "infeasible_synthesis";
-  }
-  return "unknown";
-}
+const char* ToString(AntiWindupOutcome outcome) { return NameIn(kAntiWindupOutcomeNames, outcome); }
 
 VectorXd ExtendedSystem::Step(const VectorXd& x, const VectorXd& v, const VectorXd& u0,
                               const MatrixXd& Ec, const VectorXd& ubar,

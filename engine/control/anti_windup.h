@@ -34,11 +34,13 @@
 ///
 /// Thread-safety: pure functions; the SDP solve takes the process-wide CSDP lock.
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "engine/common/eigen_types.h"
+#include "engine/common/names.h"
 #include "engine/common/random.h"
 #include "engine/control/csdp_backend.h"
 #include "engine/control/dare.h"
@@ -124,7 +126,12 @@ enum class AntiWindupOutcome {
   kSuccess,              ///< design verified (see Certificate).
   kInfeasibleSynthesis,  ///< LMI infeasible, solver failure or failed re-verification.
 };
-const char* ToString(AntiWindupOutcome outcome);  ///< "success", "infeasible_synthesis"
+/// The outcomes' printable names (common/names.h).
+inline constexpr std::array<NamedValue<AntiWindupOutcome>, 2> kAntiWindupOutcomeNames{{
+    {AntiWindupOutcome::kSuccess, "success"},
+    {AntiWindupOutcome::kInfeasibleSynthesis, "infeasible_synthesis"},
+}};
+const char* ToString(AntiWindupOutcome outcome);
 
 /// Everything re-checked outside the solver.
 struct Certificate {

@@ -321,23 +321,7 @@ SdpResult Solve(const VectorizedLmi& problem, const BlockEvaluator& evaluate,
 
 }  // namespace
 
-const char* ToString(SdpStatus status) {
-  switch (status) {
-    case SdpStatus::kOptimal:
-      return "optimal";
-    case SdpStatus::kInfeasible:
-      return "infeasible";
-    case SdpStatus::kUnbounded:
-      return "unbounded";
-    case SdpStatus::kNumericalFailure:
-      return "numerical_failure";
-    case SdpStatus::kUnverified:
-      return "unverified";
-    case SdpStatus::kInvalidProblem:
-      return "invalid_problem";
-  }
-  return "unknown";
-}
+const char* ToString(SdpStatus status) { return NameIn(kSdpStatusNames, status); }
 
 std::string ValidateForCsdp(const VectorizedLmi& problem, const SdpOptions& options) {
   const int m = problem.num_unknowns;

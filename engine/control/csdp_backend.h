@@ -24,10 +24,12 @@
 /// F_i linearly independent) and an invalid one returns kInvalidProblem without calling CSDP.
 /// Out-of-memory inside CSDP still ends the process (CSDP exits); keep problems small.
 
+#include <array>
 #include <string>
 #include <vector>
 
 #include "engine/common/eigen_types.h"
+#include "engine/common/names.h"
 #include "engine/control/lmi.h"
 
 namespace shc::control {
@@ -42,8 +44,15 @@ enum class SdpStatus {
   kInvalidProblem,    ///< rejected before calling CSDP (see message).
 };
 
-/// Printable name: "optimal", "infeasible", "unbounded", "numerical_failure", "unverified",
-/// "invalid_problem".
+/// The statuses' printable names (common/names.h).
+inline constexpr std::array<NamedValue<SdpStatus>, 6> kSdpStatusNames{{
+    {SdpStatus::kOptimal, "optimal"},
+    {SdpStatus::kInfeasible, "infeasible"},
+    {SdpStatus::kUnbounded, "unbounded"},
+    {SdpStatus::kNumericalFailure, "numerical_failure"},
+    {SdpStatus::kUnverified, "unverified"},
+    {SdpStatus::kInvalidProblem, "invalid_problem"},
+}};
 const char* ToString(SdpStatus status);
 
 /// Solver options (defaults suit the anti-windup LMIs with inputs normalised to 1).

@@ -178,17 +178,7 @@ DareResult SolveDoubling(const Eigen::Ref<const MatrixXd>& A,
 
 }  // namespace
 
-const char* ToString(DareOutcome outcome) {
-  switch (outcome) {
-    case DareOutcome::kSuccess:
-      return "success";
-    case DareOutcome::kNoStabilizingSolution:
-      return "no_stabilizing_solution";
-    case DareOutcome::kNumericalFailure:
-      return "numerical_failure";
-  }
-  return "unknown";
-}
+const char* ToString(DareOutcome outcome) { return NameIn(kDareOutcomeNames, outcome); }
 
 double SpectralRadius(const Eigen::Ref<const MatrixXd>& M) {
   SHC_CHECK(M.rows() == M.cols()) << "SpectralRadius needs a square matrix";

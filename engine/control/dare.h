@@ -16,9 +16,11 @@
 /// Thread-safety: both solvers are reentrant (no shared state); SB02OD uses only its own
 /// workspace arrays allocated per call.
 
+#include <array>
 #include <string>
 
 #include "engine/common/eigen_types.h"
+#include "engine/common/names.h"
 
 namespace shc::control {
 
@@ -35,7 +37,12 @@ enum class DareOutcome {
   kNumericalFailure,        ///< the solver failed (QZ did not converge, singular pencil, ...).
 };
 
-/// Printable name ("success", "no_stabilizing_solution", "numerical_failure").
+/// The outcomes' printable names (common/names.h).
+inline constexpr std::array<NamedValue<DareOutcome>, 3> kDareOutcomeNames{{
+    {DareOutcome::kSuccess, "success"},
+    {DareOutcome::kNoStabilizingSolution, "no_stabilizing_solution"},
+    {DareOutcome::kNumericalFailure, "numerical_failure"},
+}};
 const char* ToString(DareOutcome outcome);
 
 /// Result of SolveDare. X and K are meaningful only when outcome == kSuccess.

@@ -31,19 +31,7 @@ IsbpReference MakeReference(const Polyline& path, double s,
 
 }  // namespace
 
-const char* ToString(IsbpOutcome outcome) {
-  switch (outcome) {
-    case IsbpOutcome::kReachedGoal:
-      return "reached_goal";
-    case IsbpOutcome::kInfeasibleSynthesis:
-      return "infeasible_synthesis";
-    case IsbpOutcome::kNoProgress:
-      return "no_progress";
-    case IsbpOutcome::kTooManyCentres:
-      return "too_many_centres";
-  }
-  return "unknown";
-}
+const char* ToString(IsbpOutcome outcome) { return NameIn(kIsbpOutcomeNames, outcome); }
 
 double MinSurfaceDistance(const Vector3d& point, const std::vector<SphereObstacle>& obstacles) {
   double d = kInfinity;

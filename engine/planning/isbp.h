@@ -26,10 +26,12 @@
 ///
 /// Thread-safety: as the library (ControllerLibrary::Get is thread-safe).
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "engine/common/names.h"
 #include "engine/control/controller_library.h"
 #include "engine/planning/ellipsoid.h"
 #include "engine/planning/path.h"
@@ -55,7 +57,14 @@ enum class IsbpOutcome {
   kNoProgress,           ///< obstacle clearance or reachable set too small to advance.
   kTooManyCentres,       ///< max_centres references without reaching the goal.
 };
-const char* ToString(IsbpOutcome outcome);  ///< "reached_goal", "infeasible_synthesis", ...
+/// The outcomes' printable names (common/names.h).
+inline constexpr std::array<NamedValue<IsbpOutcome>, 4> kIsbpOutcomeNames{{
+    {IsbpOutcome::kReachedGoal, "reached_goal"},
+    {IsbpOutcome::kInfeasibleSynthesis, "infeasible_synthesis"},
+    {IsbpOutcome::kNoProgress, "no_progress"},
+    {IsbpOutcome::kTooManyCentres, "too_many_centres"},
+}};
+const char* ToString(IsbpOutcome outcome);
 
 /// One reference of the sequence.
 struct IsbpReference {
