@@ -6,7 +6,6 @@
 #include <sqlite3.h>
 
 #include <filesystem>
-#include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -19,11 +18,6 @@ namespace {
 
 const std::string kShc = SHC_CLI;
 const std::string kModel = std::string(SHC_SOURCE_DIR) + "/campaigns/models/xcell60.toml";
-
-void WriteFile(const std::string& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-}
 
 // `shc campaign run campaigns/demo.toml --limit 40` at main fe272db (before the components),
 // 2 threads: `shc campaign hash` of that database.
@@ -53,7 +47,7 @@ std::int64_t Count(const std::string& db, const std::string& sql) { return test:
 
 TEST(ArmsCliTest, AUserArmOfTheOracleComponentsFliesExactlyAsOracleFdd) {
   const std::string dir = test::FreshDirectory("arms_user");
-  WriteFile(dir + "/spec.toml",
+  test::WriteFile(dir + "/spec.toml",
             Spec("[\"oracle_fdd\", \"mine\", \"late\"]",
                  "[arms.mine]\ndiagnosis = { name = \"oracle\", delay_s = 0 }\nreconfiguration = \"lmi_library\"\n"
                  "planning = \"isbp_replan\"\n"
@@ -93,7 +87,7 @@ TEST(ArmsCliTest, UnknownComponentsAndParametersAreExitTwoNamingTheKey) {
        "arms.extra"},
   };
   for (const Case& c : cases) {
-    WriteFile(dir + "/spec.toml", Spec(c.arms, c.tables));
+    test::WriteFile(dir + "/spec.toml", Spec(c.arms, c.tables));
     const std::string db = dir + "/out.sqlite";
     const test::CommandResult r = test::Run(kShc + " campaign run " + dir + "/spec.toml --db " + db);
     EXPECT_EQ(r.exit_code, 2) << c.key << "\n" << r.err;

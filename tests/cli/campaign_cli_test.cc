@@ -8,7 +8,6 @@
 #include <csignal>
 #include <filesystem>
 #include <tuple>
-#include <fstream>
 #include <random>
 #include <set>
 #include <sstream>
@@ -27,11 +26,6 @@ namespace {
 
 const std::string kShc = SHC_CLI;
 const std::string kModel = std::string(SHC_SOURCE_DIR) + "/campaigns/models/xcell60.toml";
-
-void WriteFile(const std::string& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-}
 
 // A small campaign: 4 s flights (tens of ms each), every actuator, a fault-free stratum.
 std::string SmallSpec(int flights, const std::string& extra = "") {
@@ -142,7 +136,7 @@ std::string SpecWith(const BadCase& c) {
 TEST(CampaignCliTest, TheBaseOfTheMalformedSpecsIsValid) {
   const std::string dir = test::FreshDirectory("campaign_base");
   BadCase none{"none", 0, "", "", 0};
-  WriteFile(dir + "/spec.toml", SpecWith(none));
+  test::WriteFile(dir + "/spec.toml", SpecWith(none));
   const test::CommandResult r = test::Run(kShc + " campaign check " + dir + "/spec.toml");
   EXPECT_EQ(r.exit_code, 0) << r.err;
 }
@@ -155,7 +149,7 @@ TEST(CampaignCliTest, MalformedSpecsExitTwoNamingKeyAndLineAndWriteNoDatabase) {
     SCOPED_TRACE(c.name);
     const std::string spec = dir + "/" + c.name + ".toml";
     const std::string db = dir + "/" + c.name + ".sqlite";
-    WriteFile(spec, SpecWith(c));
+    test::WriteFile(spec, SpecWith(c));
     const test::CommandResult r = test::Run(kShc + " campaign run " + spec + " --db " + db);
     EXPECT_EQ(r.exit_code, 2) << r.err;
     EXPECT_NE(r.err.find(spec + ":" + std::to_string(c.expected_line) + ":"), std::string::npos)
@@ -174,7 +168,7 @@ TEST(CampaignCliTest, EveryErrorOfASpecIsReportedAtOnce) {
   std::string text = SpecWith(BadCase{"", 3, "seed = -1", "", 0});
   text.replace(text.find("lambda = 0.6"), 12, "lambda = 1.5");
   text += "colour = \"red\"\n";
-  WriteFile(dir + "/spec.toml", text);
+  test::WriteFile(dir + "/spec.toml", text);
   const test::CommandResult r = test::Run(kShc + " campaign check " + dir + "/spec.toml");
   EXPECT_EQ(r.exit_code, 2);
   for (const char* key : {"campaign.seed", "fault.lambda", "traces.colour"}) {
@@ -184,7 +178,7 @@ TEST(CampaignCliTest, EveryErrorOfASpecIsReportedAtOnce) {
 
 TEST(CampaignCliTest, BadCommandLineValuesExitTwoWithoutDatabase) {
   const std::string dir = test::FreshDirectory("campaign_bad_cli");
-  WriteFile(dir + "/spec.toml", SmallSpec(6));
+  test::WriteFile(dir + "/spec.toml", SmallSpec(6));
   for (const char* args : {"--shard 4/3", "--shard 0/3", "--shard x", "--limit 7", "--limit -1", "--threads -2"}) {
     const test::CommandResult r =
         test::Run(kShc + " campaign run " + dir + "/spec.toml --db " + dir + "/out.sqlite " + args);
@@ -195,7 +189,7 @@ TEST(CampaignCliTest, BadCommandLineValuesExitTwoWithoutDatabase) {
 
 TEST(CampaignCliTest, CheckPrintsTheResolvedSpecWithDefaults) {
   const std::string dir = test::FreshDirectory("campaign_check");
-  WriteFile(dir + "/spec.toml", SmallSpec(6));
+  test::WriteFile(dir + "/spec.toml", SmallSpec(6));
   const test::CommandResult r = test::Run(kShc + " campaign check " + dir + "/spec.toml");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
@@ -209,7 +203,7 @@ TEST(CampaignCliTest, CheckPrintsTheResolvedSpecWithDefaults) {
 
 TEST(CampaignCliTest, SameContentHashForOneTwoFourThreadsAndMergedShards) {
   const std::string dir = test::FreshDirectory("campaign_determinism");
-  WriteFile(dir + "/spec.toml", SmallSpec(12));
+  test::WriteFile(dir + "/spec.toml", SmallSpec(12));
   std::string reference;
   for (int threads : {1, 2, 4}) {
     const std::string db = dir + "/t" + std::to_string(threads) + ".sqlite";
@@ -237,7 +231,7 @@ TEST(CampaignCliTest, SameContentHashForOneTwoFourThreadsAndMergedShards) {
 
 TEST(CampaignCliTest, LimitRunsTheFirstFlightsAndResumeCompletesThem) {
   const std::string dir = test::FreshDirectory("campaign_limit");
-  WriteFile(dir + "/spec.toml", SmallSpec(8));
+  test::WriteFile(dir + "/spec.toml", SmallSpec(8));
   const std::string db = dir + "/out.sqlite";
   ASSERT_EQ(test::Run(kShc + " campaign run " + dir + "/spec.toml --db " + db + " --limit 3").exit_code, 0);
   EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM flight"), 6);
@@ -247,7 +241,7 @@ TEST(CampaignCliTest, LimitRunsTheFirstFlightsAndResumeCompletesThem) {
   ASSERT_EQ(test::Run(kShc + " campaign run " + dir + "/spec.toml --db " + db + " --resume").exit_code, 0);
   EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM flight"), 16);
   // A database of another campaign is refused on --resume.
-  WriteFile(dir + "/other.toml", SmallSpec(9));
+  test::WriteFile(dir + "/other.toml", SmallSpec(9));
   EXPECT_EQ(test::Run(kShc + " campaign run " + dir + "/other.toml --db " + db + " --resume").exit_code, 2);
 }
 
@@ -256,7 +250,7 @@ TEST(CampaignCliTest, LimitRunsTheFirstFlightsAndResumeCompletesThem) {
 TEST(CampaignCliTest, ThreeKillsAtRandomMomentsThenResumeGiveTheUninterruptedHash) {
   const std::string dir = test::FreshDirectory("campaign_kill");
   constexpr int kFlights = 160;  // 320 rows; the three kills land by row 180 at the latest
-  WriteFile(dir + "/spec.toml", SmallSpec(kFlights));
+  test::WriteFile(dir + "/spec.toml", SmallSpec(kFlights));
   const std::string spec = dir + "/spec.toml";
   ASSERT_EQ(test::Run(kShc + " campaign run " + spec + " --db " + dir + "/ref.sqlite --threads 2").exit_code, 0);
   const std::string reference = Hash(dir + "/ref.sqlite");
@@ -291,7 +285,7 @@ TEST(CampaignCliTest, ThreeKillsAtRandomMomentsThenResumeGiveTheUninterruptedHas
 TEST(CampaignCliTest, SigintCommitsAndExits130WithAResumeHint) {
   const std::string dir = test::FreshDirectory("campaign_sigint");
   constexpr int kFlights = 120;
-  WriteFile(dir + "/spec.toml", SmallSpec(kFlights));
+  test::WriteFile(dir + "/spec.toml", SmallSpec(kFlights));
   const std::string db = dir + "/out.sqlite";
   const std::string command = kShc + " campaign run " + dir + "/spec.toml --db " + db + " --threads 2";
   test::Background run(command + " --batch-rows 4", dir, "sigint");
@@ -310,7 +304,7 @@ TEST(CampaignCliTest, SigintCommitsAndExits130WithAResumeHint) {
 
 TEST(CampaignCliTest, ReplayOfTwentyRandomFlightsMatchesTheirRows) {
   const std::string dir = test::FreshDirectory("campaign_replay");
-  WriteFile(dir + "/spec.toml", SmallSpec(16, "[traces]\npolicy = \"first\"\nfirst = 2\nevery = 10\n"));
+  test::WriteFile(dir + "/spec.toml", SmallSpec(16, "[traces]\npolicy = \"first\"\nfirst = 2\nevery = 10\n"));
   const std::string db = dir + "/out.sqlite";
   ASSERT_EQ(test::Run(kShc + " campaign run " + dir + "/spec.toml --db " + db + " --threads 2").exit_code, 0);
   EXPECT_GT(Count(db, "SELECT COUNT(*) FROM trace"), 0);
@@ -340,7 +334,7 @@ TEST(CampaignCliTest, ReplayOfTwentyRandomFlightsMatchesTheirRows) {
 // replay fly with the stored designs (no solve: synthesis_ms 0) and give the same bits.
 TEST(CampaignCliTest, LmiDesignsArePersistedAndReusedByResumeAndReplay) {
   const std::string dir = test::FreshDirectory("campaign_lmi_store");
-  WriteFile(dir + "/spec.toml", SmallSpec(6, "[controller]\nmode = \"lmi\"\n"));
+  test::WriteFile(dir + "/spec.toml", SmallSpec(6, "[controller]\nmode = \"lmi\"\n"));
   const std::string db = dir + "/out.sqlite";
   const test::CommandResult run = test::Run(kShc + " campaign run " + dir + "/spec.toml --db " + db + " --threads 2");
   ASSERT_EQ(run.exit_code, 0) << run.err;
@@ -419,7 +413,7 @@ TEST(CampaignCliTest, LmiDesignsAreIdenticalInEveryProcess) {
 // call and the campaign run (--resume) load them instead of solving.
 TEST(CampaignCliTest, SynthLibraryPrecomputesIntoTheCampaignDatabase) {
   const std::string dir = test::FreshDirectory("campaign_synth_library");
-  WriteFile(dir + "/spec.toml", SmallSpec(4, "[controller]\nmode = \"lmi\"\n"));
+  test::WriteFile(dir + "/spec.toml", SmallSpec(4, "[controller]\nmode = \"lmi\"\n"));
   const std::string db = dir + "/out.sqlite";
   const std::string synth = kShc + " synth " + dir + "/spec.toml --library --lambda-min 0.95 --json --db " + db;
   const test::CommandResult first = test::Run(synth);
@@ -457,7 +451,7 @@ TEST(CampaignCliTest, SynthLibraryPrecomputesIntoTheCampaignDatabase) {
   EXPECT_EQ(test::Run(kShc + " synth --db " + dir + "/new.sqlite").exit_code, 2);
   EXPECT_EQ(test::Run(kShc + " synth " + dir + "/spec.toml --model " + kModel + " --db " + dir + "/new.sqlite").exit_code, 2);
   EXPECT_FALSE(std::filesystem::exists(dir + "/new.sqlite"));
-  WriteFile(dir + "/other.toml", SmallSpec(5, "[controller]\nmode = \"lmi\"\n"));
+  test::WriteFile(dir + "/other.toml", SmallSpec(5, "[controller]\nmode = \"lmi\"\n"));
   const test::CommandResult other = test::Run(kShc + " synth " + dir + "/other.toml --db " + db);
   EXPECT_EQ(other.exit_code, 2);
   EXPECT_NE(other.err.find("not the same campaign"), std::string::npos) << other.err;
@@ -465,7 +459,7 @@ TEST(CampaignCliTest, SynthLibraryPrecomputesIntoTheCampaignDatabase) {
 
 TEST(CampaignCliTest, FlyPrintsTheRecordAndHonoursFaultOverride) {
   const std::string dir = test::FreshDirectory("campaign_fly");
-  WriteFile(dir + "/spec.toml", SmallSpec(4));
+  test::WriteFile(dir + "/spec.toml", SmallSpec(4));
   const test::CommandResult r =
       test::Run(kShc + " fly " + dir + "/spec.toml --fault left:0.6@1.5 --json --trace " + dir + "/t.csv");
   ASSERT_EQ(r.exit_code, 0) << r.err;

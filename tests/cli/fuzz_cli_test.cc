@@ -31,8 +31,6 @@ std::string ReadFile(const std::string& path) {
   return ss.str();
 }
 
-void WriteFile(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
-
 // A valid spec of short flights, with a dispersion of each kind, a scene and traces.
 std::string BaseSpec(const std::string& model) {
   return "[campaign]\nname = \"fuzz\"\nseed = 5\nflights = 6\ndesign = \"lhs\"\narms = [\"shc\", \"no_ftc\"]\n"
@@ -169,7 +167,7 @@ constexpr int kMutants = 100;  // per corpus; every 4th is also run
 // `write_mutant(i)` writes mutant i and returns the spec to read: check for each, run for every
 // 4th. Both answers must occur (a corpus all refused for one reason would test little).
 void ReadCorpus(const std::string& dir, const std::string& kind, const std::function<std::string(int)>& write_mutant) {
-  WriteFile(dir + "/base.toml", BaseSpec(kModel));
+  test::WriteFile(dir + "/base.toml", BaseSpec(kModel));
   ASSERT_EQ(test::Run(kShc + " campaign check " + dir + "/base.toml").exit_code, 0) << "the base spec is valid";
   int accepted = 0;
   for (int i = 0; i < kMutants; ++i) {
@@ -188,7 +186,7 @@ TEST(FuzzCliTest, MutatedSpecsAreAcceptedOrRefusedNeverACrash) {
   Mutator mutator(20261219);
   ReadCorpus(dir, "spec", [&](int i) {
     const std::string spec = dir + "/m" + std::to_string(i) + ".toml";
-    WriteFile(spec, mutator.Mutate(BaseSpec(kModel)));
+    test::WriteFile(spec, mutator.Mutate(BaseSpec(kModel)));
     return spec;
   });
 }
@@ -200,9 +198,9 @@ TEST(FuzzCliTest, MutatedModelFilesAreAcceptedOrRefusedNeverACrash) {
   Mutator mutator(777);
   ReadCorpus(dir, "model", [&](int i) {
     const std::string path = dir + "/model" + std::to_string(i) + ".toml";
-    WriteFile(path, mutator.Mutate(model));
+    test::WriteFile(path, mutator.Mutate(model));
     const std::string spec = dir + "/s" + std::to_string(i) + ".toml";
-    WriteFile(spec, BaseSpec(path));
+    test::WriteFile(spec, BaseSpec(path));
     return spec;
   });
 }

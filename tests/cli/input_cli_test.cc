@@ -25,8 +25,6 @@ namespace {
 const std::string kShc = SHC_CLI;
 const std::string kModel = std::string(SHC_SOURCE_DIR) + "/campaigns/models/xcell60.toml";
 
-void WriteFile(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
-
 // A short campaign (0.5 s flights, about a millisecond each), LHS with a Choice over actuators.
 std::string Spec(const std::string& flights = "8", const std::string& actuator_weights = "",
                  const std::string& extra = "") {
@@ -43,7 +41,7 @@ class InputCli : public ::testing::Test {
   std::string Path(const std::string& name) const { return dir_ + "/" + name; }
   // `campaign check` and `campaign run` of `text`: both exit 2 with `message`, and no database.
   void ExpectRejected(const std::string& text, const std::string& message) {
-    WriteFile(Path("s.toml"), text);
+    test::WriteFile(Path("s.toml"), text);
     const test::CommandResult check = test::Run(kShc + " campaign check " + Path("s.toml"));
     EXPECT_EQ(check.exit_code, 2) << check.err;
     EXPECT_NE(check.err.find(message), std::string::npos) << check.err;
@@ -71,7 +69,7 @@ TEST_F(InputCli, FiftyThousandDottedSegmentsAreRefusedNotACrash) {
   // A table header counts the same way.
   ExpectRejected(Spec() + "[" + DottedKey(50000) + "]\n", "more than 64 dotted segments in one key");
   // Dots in strings and decimal points are not key segments.
-  WriteFile(Path("ok.toml"), Spec() + "# " + std::string(200, '.') + "\n");
+  test::WriteFile(Path("ok.toml"), Spec() + "# " + std::string(200, '.') + "\n");
   EXPECT_EQ(test::Run(kShc + " campaign check " + Path("ok.toml")).exit_code, 0);
 }
 
@@ -85,10 +83,10 @@ TEST_F(InputCli, TheLimitsGuardModelFilesAndTrainingSpecsToo) {
   // A model file with a deep key, named by a spec.
   std::ifstream in(kModel);
   std::string model((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  WriteFile(Path("deep_model.toml"), model + DottedKey(50000) + " = 1\n");
+  test::WriteFile(Path("deep_model.toml"), model + DottedKey(50000) + " = 1\n");
   std::string spec = Spec();
   spec.replace(spec.find(kModel), kModel.size(), Path("deep_model.toml"));
-  WriteFile(Path("s.toml"), spec);
+  test::WriteFile(Path("s.toml"), spec);
   const test::CommandResult check = test::Run(kShc + " campaign check " + Path("s.toml"));
   EXPECT_EQ(check.exit_code, 2) << check.err;
   EXPECT_NE(check.err.find("deep_model.toml:"), std::string::npos) << check.err;
@@ -98,7 +96,7 @@ TEST_F(InputCli, TheLimitsGuardModelFilesAndTrainingSpecsToo) {
   EXPECT_EQ(trim.exit_code, 2) << trim.err;
   EXPECT_NE(trim.err.find("dotted segments"), std::string::npos) << trim.err;
   // An LNN training spec.
-  WriteFile(Path("train.toml"), DottedKey(50000) + " = 1\n");
+  test::WriteFile(Path("train.toml"), DottedKey(50000) + " = 1\n");
   const test::CommandResult train = test::Run(kShc + " lnn train " + Path("train.toml") + " -o " + Path("w.json"));
   EXPECT_EQ(train.exit_code, 2) << train.err;
   EXPECT_NE(train.err.find("dotted segments"), std::string::npos) << train.err;
@@ -116,8 +114,8 @@ TEST_F(InputCli, CoincidentPathNodesAreRefusedWithTheirPosition) {
 TEST_F(InputCli, HugeChoiceWeightsAreSummedWithoutOverflow) {
   // Weights of 1e308 used to overflow their sum (every faulty flight on one actuator). They are
   // now scaled by a power of two before summing: the split is that of equal weights, exactly.
-  WriteFile(Path("big.toml"), Spec("16", ", weights = [1e308, 1e308, 1e308, 1e308]"));
-  WriteFile(Path("one.toml"), Spec("16", ", weights = [1, 1, 1, 1]"));
+  test::WriteFile(Path("big.toml"), Spec("16", ", weights = [1e308, 1e308, 1e308, 1e308]"));
+  test::WriteFile(Path("one.toml"), Spec("16", ", weights = [1, 1, 1, 1]"));
   ASSERT_EQ(test::Run(kShc + " campaign run " + Path("big.toml") + " --db " + Path("big.sqlite")).exit_code, 0);
   ASSERT_EQ(test::Run(kShc + " campaign run " + Path("one.toml") + " --db " + Path("one.sqlite")).exit_code, 0);
   for (int actuator = 0; actuator < 4; ++actuator) {
@@ -133,7 +131,7 @@ TEST_F(InputCli, SubnormalChoiceWeightsAreRefused) {
 }
 
 TEST_F(InputCli, AFaultThatNeverStartsIsRefusedByFly) {
-  WriteFile(Path("s.toml"), Spec());
+  test::WriteFile(Path("s.toml"), Spec());
   for (const char* fault : {"left:0.5@1e9", "left:0.5@inf", "left:0.5@nan", "left:0.5@0.5", "left:nan@0.2"}) {
     const test::CommandResult r = test::Run(kShc + " fly " + Path("s.toml") + " --fault " + fault);
     EXPECT_EQ(r.exit_code, 2) << fault << ": " << r.err;
@@ -144,7 +142,7 @@ TEST_F(InputCli, AFaultThatNeverStartsIsRefusedByFly) {
 }
 
 TEST_F(InputCli, CheckSamplesEveryFlightWithoutFlying) {
-  WriteFile(Path("s.toml"), Spec("1000"));
+  test::WriteFile(Path("s.toml"), Spec("1000"));
   const test::CommandResult r = test::Run(kShc + " campaign check " + Path("s.toml"));
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("flights 0..999 sampled without flying"), std::string::npos) << r.err;
@@ -157,7 +155,7 @@ constexpr const char* kMaxFlights = "2147483648";  // 2³¹, the largest campaig
 TEST_F(InputCli, LimitOneOfTheLargestCampaignFliesOneFlightInBoundedMemory) {
   // Before: the LHS and strata tables of 2³¹ flights were built first (8.4 GB after 43 s). Now the
   // permutations are hashed beyond 2²⁰ flights; under a 1 GB address-space limit it takes seconds.
-  WriteFile(Path("s.toml"), Spec(kMaxFlights));
+  test::WriteFile(Path("s.toml"), Spec(kMaxFlights));
   const auto start = std::chrono::steady_clock::now();
   const test::CommandResult r = test::Run("ulimit -v 1000000; " + kShc + " campaign run " + Path("s.toml") +
                                           " --db " + Path("r.sqlite") + " --limit 1 --threads 1");
@@ -176,7 +174,7 @@ TEST_F(InputCli, LimitOneOfTheLargestCampaignFliesOneFlightInBoundedMemory) {
 
 TEST_F(InputCli, SigtermStopsTheLargestCampaignWithinSeconds) {
   // Before: the 2³¹ - k tasks left were each scheduled just to return (tens of seconds).
-  WriteFile(Path("s.toml"), Spec(kMaxFlights));
+  test::WriteFile(Path("s.toml"), Spec(kMaxFlights));
   test::Background run(kShc + " campaign run " + Path("s.toml") + " --db " + Path("r.sqlite") +
                            " --threads 2 --batch-rows 1",
                        dir_, "sigterm");
@@ -193,7 +191,7 @@ TEST_F(InputCli, SigtermStopsTheLargestCampaignWithinSeconds) {
 TEST_F(InputCli, LimitZeroIsRefused) {
   // Before: --limit 0 ran every flight. A run of no flight is refused (exit 2, no database): leave
   // --limit out to fly them all.
-  WriteFile(Path("s.toml"), Spec());
+  test::WriteFile(Path("s.toml"), Spec());
   for (const char* limit : {"0", "-5", "1e3", "9", ""}) {
     const test::CommandResult r = test::Run(kShc + " campaign run " + Path("s.toml") + " --db " + Path("r.sqlite") +
                                             " --limit '" + limit + "'");
@@ -210,7 +208,7 @@ TEST_F(InputCli, LimitZeroIsRefused) {
 }
 
 TEST_F(InputCli, BatchRowsMustBePositive) {
-  WriteFile(Path("s.toml"), Spec());
+  test::WriteFile(Path("s.toml"), Spec());
   for (const char* rows : {"-1", "0", "1e3", "18446744073709551615"}) {
     const test::CommandResult r = test::Run(kShc + " campaign run " + Path("s.toml") + " --db " + Path("r.sqlite") +
                                             " --batch-rows " + rows);
@@ -222,7 +220,7 @@ TEST_F(InputCli, BatchRowsMustBePositive) {
 
 TEST_F(InputCli, SeedsAreReadWholeNeverWrapped) {
   // Before: -1, 2^64 and 1e23 all became 18446744073709551615.
-  WriteFile(Path("s.toml"), Spec());
+  test::WriteFile(Path("s.toml"), Spec());
   for (const char* seed : {"-1", "18446744073709551616", "1e23", "0x10", "+5", "12abc"}) {
     const test::CommandResult r = test::Run(kShc + " fly " + Path("s.toml") + " --seed " + seed);
     EXPECT_EQ(r.exit_code, 2) << seed << ": " << r.err;
@@ -237,7 +235,7 @@ TEST_F(InputCli, SeedsAreReadWholeNeverWrapped) {
 
 TEST_F(InputCli, CalibrateOptionsHaveNoSentinelValues) {
   // Before: -1 and nan meant "not given", so `--margin nan` silently calibrated with 1.25.
-  WriteFile(Path("s.toml"), Spec());
+  test::WriteFile(Path("s.toml"), Spec());
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"--margin nan", "--margin: must be in [1, 1e6]"},
       {"--false-alarm nan", "--false-alarm: must be in (0, 1)"},

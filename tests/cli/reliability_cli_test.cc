@@ -18,7 +18,6 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <random>
 #include <string>
@@ -42,12 +41,10 @@ namespace fs = std::filesystem;
 const std::string kShc = SHC_CLI;
 const std::string kModel = std::string(SHC_SOURCE_DIR) + "/campaigns/models/xcell60.toml";
 
-void WriteFile(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
-
 // A tiny campaign: lqr controller (no LMI solve), no traces, short flights.
 std::string TinySpec(const std::string& dir, int flights, double duration_s = 2.0, const std::string& extra = "") {
   const std::string path = dir + "/spec.toml";
-  WriteFile(path, "[campaign]\nname = \"tiny\"\nseed = 1616\nflights = " + std::to_string(flights) +
+  test::WriteFile(path, "[campaign]\nname = \"tiny\"\nseed = 1616\nflights = " + std::to_string(flights) +
                       "\ndesign = \"lhs\"\narms = [\"shc\", \"no_ftc\"]\nduration_s = " + std::to_string(duration_s) +
                       "\nmodel = \"" + kModel + "\"\n" + extra +
                       "[fault]\nfault_free_share = 0.2\n"
@@ -273,10 +270,10 @@ TEST(ReliabilityCliTest, AnUnfinishedCreationIsRemovedByTheNextRunWithAMessage) 
   const std::string spec = TinySpec(dir, 2, 1.0);
   const std::string db = dir + "/out.sqlite";
   const std::string temp = db + ".creating-999999-0";
-  WriteFile(db + ".lock", "pid=999999\nhost=elsewhere\nstarted=2026-01-01T00:00:00Z\ncreating=" + temp + "\n");
-  WriteFile(temp, "SQLite format 3");  // a header and nothing more
-  WriteFile(temp + "-journal", "x");
-  WriteFile(db + ".creating-123-0", "not named by the record");
+  test::WriteFile(db + ".lock", "pid=999999\nhost=elsewhere\nstarted=2026-01-01T00:00:00Z\ncreating=" + temp + "\n");
+  test::WriteFile(temp, "SQLite format 3");  // a header and nothing more
+  test::WriteFile(temp + "-journal", "x");
+  test::WriteFile(db + ".creating-123-0", "not named by the record");
   const test::CommandResult r = test::Run(RunCommand(spec, db));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("note: " + db + ": took over the stale writer lock of pid 999999 on host elsewhere"),
@@ -295,7 +292,7 @@ TEST(ReliabilityCliTest, AnUnfinishedCreationIsRemovedByTheNextRunWithAMessage) 
   // A file at the path that is not an shc database (e.g. an old shc killed while creating it)
   // is refused and left as it is.
   const std::string foreign = dir + "/foreign.sqlite";
-  WriteFile(foreign, "");
+  test::WriteFile(foreign, "");
   const test::CommandResult refused = test::Run(RunCommand(spec, foreign, "--resume"));
   EXPECT_EQ(refused.exit_code, 2);
   EXPECT_NE(refused.err.find(foreign + ": not an shc results database (application_id 0"), std::string::npos)
@@ -382,7 +379,7 @@ TEST(ReliabilityCliTest, AnOutputThatIsAnInputEmptyOrNotARegularFileIsRefused) {
   const std::string model_copy = dir + "/model.toml";
   fs::copy_file(kModel, model_copy);
   const std::string lnn_spec = dir + "/lnn.toml";
-  WriteFile(lnn_spec, test::ReadAll(std::string(SHC_SOURCE_DIR) + "/campaigns/lnn/xcell60.toml"));
+  test::WriteFile(lnn_spec, test::ReadAll(std::string(SHC_SOURCE_DIR) + "/campaigns/lnn/xcell60.toml"));
   const std::string same = "is the same file as the input ";
   const std::vector<RefusedOutput> cases = {
       {kShc + " report " + db + " -o " + db, db + ": -o: " + same + db},
@@ -445,7 +442,7 @@ TEST(ReliabilityCliTest, ReadOnlyInputsWorkWithoutWritePermissionAndLeaveNoWalOr
   fs::create_directory(in);
   fs::create_directory(out);
   fs::copy_file(dir + "/v.sqlite", in + "/v.sqlite");
-  WriteFile(in + "/foreign.sqlite", "");  // rejected: not an shc database
+  test::WriteFile(in + "/foreign.sqlite", "");  // rejected: not an shc database
   {
     sqlite3* wal = nullptr;  // rejected: a WAL-mode SQLite file without the shc application id
     ASSERT_EQ(sqlite3_open((in + "/walmode.sqlite").c_str(), &wal), SQLITE_OK);

@@ -24,6 +24,11 @@ inline std::string ReadAll(const std::string& path) {
   return ss.str();
 }
 
+/// Writes `text` to `path` byte for byte, replacing the file.
+inline void WriteFile(const std::string& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
 /// Runs `command` with /bin/sh; stdout and stderr go to temporary files that are read back.
 inline CommandResult Run(const std::string& command) {
   static int counter = 0;
