@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/shared_fixtures.h"
+
 namespace shc::control {
 namespace {
 
@@ -36,13 +38,8 @@ class MemoryStore : public ControllerStore {
 
 class ControllerLibraryTest : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    basis_ = new HelicopterDesignBasis(MakeHoverDesignBasis(model::HeliParameters{}));
-  }
-  static void TearDownTestSuite() { delete basis_; }
-  static HelicopterDesignBasis* basis_;
+  static const HelicopterDesignBasis& basis() { return test::DefaultHoverDesignBasis(); }
 };
-HelicopterDesignBasis* ControllerLibraryTest::basis_ = nullptr;
 
 DesignRequest LeftFault(double lambda) {
   DesignRequest r;
@@ -52,7 +49,7 @@ DesignRequest LeftFault(double lambda) {
 }
 
 TEST_F(ControllerLibraryTest, BucketsRoundDownAndTheKeyNamesEverything) {
-  const ControllerLibrary library(*basis_);
+  const ControllerLibrary library(basis());
   const DesignRequest b = library.Bucket(DesignRequest{0, 0.6, 0.03, 1.37});
   EXPECT_EQ(b.actuator, 0);
   EXPECT_DOUBLE_EQ(b.effectiveness, 0.6);  // a grid point stays in its own bucket
@@ -65,7 +62,7 @@ TEST_F(ControllerLibraryTest, BucketsRoundDownAndTheKeyNamesEverything) {
   EXPECT_EQ(h.actuator, -1);
   EXPECT_EQ(library.Key(h), library.Key(library.Bucket(DesignRequest{})));
   const std::string key = library.Key(b);
-  EXPECT_NE(key.find(basis_->model_hash), std::string::npos);
+  EXPECT_NE(key.find(basis().model_hash), std::string::npos);
   EXPECT_NE(key.find(library.setup_hash()), std::string::npos);
   EXPECT_NE(key.find("actuator=left"), std::string::npos);
   EXPECT_NE(key.find("lambda=0.6000"), std::string::npos);
@@ -73,12 +70,12 @@ TEST_F(ControllerLibraryTest, BucketsRoundDownAndTheKeyNamesEverything) {
   // Different weights give a different setup hash (a cached design would not apply).
   LibraryOptions other;
   other.weights.Qu *= 2.0;
-  EXPECT_NE(ControllerLibrary(*basis_, other).setup_hash(), library.setup_hash());
+  EXPECT_NE(ControllerLibrary(basis(), other).setup_hash(), library.setup_hash());
 }
 
 TEST_F(ControllerLibraryTest, SameBucketIsSolvedOnceAndInactiveObstaclesReuseTheFreeDesign) {
   MemoryStore store;
-  ControllerLibrary library(*basis_, LibraryOptions{}, &store);
+  ControllerLibrary library(basis(), LibraryOptions{}, &store);
   const auto first = library.Get(LeftFault(0.62));
   ASSERT_TRUE(first->ok()) << first->result.message;
   EXPECT_EQ(library.num_solves(), 1);
@@ -107,7 +104,7 @@ TEST_F(ControllerLibraryTest, StoredDesignsRoundTripAndAreNotSolvedAgain) {
   MemoryStore store;
   std::shared_ptr<const LibraryEntry> solved;
   {
-    ControllerLibrary library(*basis_, LibraryOptions{}, &store);
+    ControllerLibrary library(basis(), LibraryOptions{}, &store);
     solved = library.Get(DesignRequest{});
     ASSERT_TRUE(solved->ok());
   }
@@ -123,7 +120,7 @@ TEST_F(ControllerLibraryTest, StoredDesignsRoundTripAndAreNotSolvedAgain) {
   EXPECT_FALSE(ParseEntry("{not json").has_value());
   EXPECT_FALSE(ParseEntry("{\"version\": 1}").has_value());
   // A fresh library with the same store loads instead of solving.
-  ControllerLibrary warm(*basis_, LibraryOptions{}, &store);
+  ControllerLibrary warm(basis(), LibraryOptions{}, &store);
   const auto loaded = warm.Get(DesignRequest{});
   EXPECT_TRUE(loaded->ok());
   EXPECT_TRUE(loaded->loaded_from_store);
@@ -137,10 +134,10 @@ TEST_F(ControllerLibraryTest, StoredDesignsRoundTripAndAreNotSolvedAgain) {
 // another library) does not change a single bit (the campaign hash across thread counts and the
 // replay of a stored flight rely on it).
 TEST_F(ControllerLibraryTest, ADesignDoesNotDependOnTheSolvesBeforeIt) {
-  ControllerLibrary first(*basis_);
+  ControllerLibrary first(basis());
   const auto alone = first.Get(LeftFault(0.6));
   ASSERT_TRUE(alone->ok());
-  ControllerLibrary second(*basis_);
+  ControllerLibrary second(basis());
   ASSERT_TRUE(second.Get(DesignRequest{}).get()->ok());
   ASSERT_TRUE(second.Get(DesignRequest{3, 0.7, 0.0, 2.0}).get() != nullptr);
   const auto after = second.Get(LeftFault(0.6));
@@ -153,7 +150,7 @@ TEST_F(ControllerLibraryTest, ADesignDoesNotDependOnTheSolvesBeforeIt) {
 }
 
 TEST_F(ControllerLibraryTest, UnholdableFaultIsCachedAsInfeasible) {
-  ControllerLibrary library(*basis_);
+  ControllerLibrary library(basis());
   const auto entry = library.Get(LeftFault(0.2));  // v_eq = 0.364 / 0.2 > 1
   EXPECT_FALSE(entry->ok());
   EXPECT_EQ(entry->result.outcome, AntiWindupOutcome::kInfeasibleSynthesis);
@@ -165,15 +162,15 @@ TEST_F(ControllerLibraryTest, UnholdableFaultIsCachedAsInfeasible) {
 // holdable although the fault itself is, while the effective ratio shc estimates lands in a
 // holdable cell. Envelope flight 67: tail, λ = 0.2743, ū = −0.0686 (the tail trims at 0.208).
 TEST_F(ControllerLibraryTest, TheTruthsCellCanBeUnholdableWhereTheTruthIsHoldable) {
-  ControllerLibrary library(*basis_);
+  ControllerLibrary library(basis());
   constexpr int kTail = 3;
   constexpr double kLambda = 0.2743, kBias = -0.0686;
-  const double s = basis_->trim_servos(kTail);
+  const double s = basis().trim_servos(kTail);
   const double v_true = (s - (1.0 - kLambda) * kBias) / kLambda;  // Eq. E103 at hover
   VectorXd lambda = VectorXd::Ones(5), bias = VectorXd::Zero(5);
   lambda(kTail) = kLambda;
   bias(kTail) = kBias;
-  const Headroom exact = SaturationHeadroom(basis_->trim_servos, lambda, bias);
+  const Headroom exact = SaturationHeadroom(basis().trim_servos, lambda, bias);
   EXPECT_TRUE(exact.holdable);
   EXPECT_NEAR(exact.equilibrium_command(kTail), v_true, 1e-12);
   EXPECT_LT(v_true, 0.95);
@@ -191,10 +188,10 @@ TEST_F(ControllerLibraryTest, TheTruthsCellCanBeUnholdableWhereTheTruthIsHoldabl
   // The true effective ratio s / v_true (0.22) is floored to 0.20: not holdable either.
   lambda(kTail) = std::floor(s / v_true / 0.05) * 0.05;
   EXPECT_DOUBLE_EQ(lambda(kTail), 0.2);
-  EXPECT_FALSE(SaturationHeadroom(basis_->trim_servos, lambda, VectorXd::Zero(5), 0.05, 0.05).holdable);
+  EXPECT_FALSE(SaturationHeadroom(basis().trim_servos, lambda, VectorXd::Zero(5), 0.05, 0.05).holdable);
   // shc's estimate in that flight, λ̂ in [0.25, 0.30) with ū = 0, is holdable: v = s / 0.25.
   lambda(kTail) = 0.25;
-  const Headroom estimated = SaturationHeadroom(basis_->trim_servos, lambda, VectorXd::Zero(5), 0.05, 0.05);
+  const Headroom estimated = SaturationHeadroom(basis().trim_servos, lambda, VectorXd::Zero(5), 0.05, 0.05);
   EXPECT_TRUE(estimated.holdable);
   EXPECT_NEAR(estimated.equilibrium_command(kTail), s / 0.25, 1e-12);
 }

@@ -9,6 +9,7 @@
 
 #include "engine/common/random.h"
 #include "engine/control/dare.h"
+#include "tests/support/shared_fixtures.h"
 
 namespace shc::control {
 namespace {
@@ -25,13 +26,8 @@ constexpr double kTrimServoTolerance = 1e-3;
 
 class HelicopterSynthesisTest : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    basis_ = new HelicopterDesignBasis(MakeHoverDesignBasis(model::HeliParameters{}));
-  }
-  static void TearDownTestSuite() { delete basis_; }
-  static HelicopterDesignBasis* basis_;
+  static const HelicopterDesignBasis& basis() { return test::DefaultHoverDesignBasis(); }
 };
-HelicopterDesignBasis* HelicopterSynthesisTest::basis_ = nullptr;
 
 // Re-checks a design with our own code, independently of anti_windup.cc's checks.
 void ExpectCertified(const HelicopterSynthesis& s, std::uint64_t seed) {
@@ -85,31 +81,31 @@ double LargestSemiAxis(const MatrixXd& shape_inverse) {
 }
 
 TEST_F(HelicopterSynthesisTest, HeadroomFollowsTheTrimServos) {
-  ASSERT_TRUE(basis_->trim_converged);
+  ASSERT_TRUE(basis().trim_converged);
   VectorXd expected(5);
   expected << 0.364, 0.352, 0.358, 0.208, 0.0;
-  EXPECT_LT((basis_->trim_servos.cwiseAbs() - expected).cwiseAbs().maxCoeff(), kTrimServoTolerance);
+  EXPECT_LT((basis().trim_servos.cwiseAbs() - expected).cwiseAbs().maxCoeff(), kTrimServoTolerance);
   const Headroom healthy =
-      SaturationHeadroom(basis_->trim_servos, VectorXd::Ones(5), VectorXd::Zero(5));
+      SaturationHeadroom(basis().trim_servos, VectorXd::Ones(5), VectorXd::Zero(5));
   EXPECT_TRUE(healthy.holdable);
-  EXPECT_LT((healthy.levels - (VectorXd::Ones(5) - basis_->trim_servos.cwiseAbs()))
+  EXPECT_LT((healthy.levels - (VectorXd::Ones(5) - basis().trim_servos.cwiseAbs()))
                 .cwiseAbs().maxCoeff(), 1e-15);
   // Left at λ = 0.6, ū = 0: v_eq = s / 0.6.
   VectorXd lambda = VectorXd::Ones(5);
   lambda(0) = 0.6;
-  const Headroom faulty = SaturationHeadroom(basis_->trim_servos, lambda, VectorXd::Zero(5));
-  EXPECT_NEAR(faulty.levels(0), 1.0 - basis_->trim_servos(0) / 0.6, 1e-15);
+  const Headroom faulty = SaturationHeadroom(basis().trim_servos, lambda, VectorXd::Zero(5));
+  EXPECT_NEAR(faulty.levels(0), 1.0 - basis().trim_servos(0) / 0.6, 1e-15);
   // The grid cell [0.6, 0.65] x [0, 0.05] is worst at λ = 0.6, ū = 0 (s > 0 decreases with ū).
   const Headroom cell =
-      SaturationHeadroom(basis_->trim_servos, lambda, VectorXd::Zero(5), 0.05, 0.05);
+      SaturationHeadroom(basis().trim_servos, lambda, VectorXd::Zero(5), 0.05, 0.05);
   EXPECT_NEAR(cell.levels(0), faulty.levels(0), 1e-15);
   // Too little effectiveness: not holdable, not a throw.
   lambda(0) = 0.3;
-  EXPECT_FALSE(SaturationHeadroom(basis_->trim_servos, lambda, VectorXd::Zero(5)).holdable);
+  EXPECT_FALSE(SaturationHeadroom(basis().trim_servos, lambda, VectorXd::Zero(5)).holdable);
 }
 
 TEST_F(HelicopterSynthesisTest, Theorem2OnTheHelicopterIsVerified) {
-  const HelicopterSynthesis healthy = SynthesizeHelicopter(*basis_, HelicopterSynthesisRequest{});
+  const HelicopterSynthesis healthy = SynthesizeHelicopter(basis(), HelicopterSynthesisRequest{});
   std::printf("fault-free Theorem 2:\n");
   ExpectCertified(healthy, 101);
   EXPECT_FALSE(healthy.theorem3);
@@ -119,7 +115,7 @@ TEST_F(HelicopterSynthesisTest, Theorem2OnTheHelicopterIsVerified) {
   HelicopterSynthesisRequest post_fault;
   post_fault.effectiveness = VectorXd::Ones(5);
   post_fault.effectiveness(0) = 0.6;
-  const HelicopterSynthesis faulty = SynthesizeHelicopter(*basis_, post_fault);
+  const HelicopterSynthesis faulty = SynthesizeHelicopter(basis(), post_fault);
   std::printf("post-fault (left, λ = 0.6) Theorem 2:\n");
   ExpectCertified(faulty, 202);
   // The post-fault model has less authority and less headroom: a smaller guaranteed reference
@@ -136,7 +132,7 @@ TEST_F(HelicopterSynthesisTest, Theorem2OnTheHelicopterIsVerified) {
 TEST_F(HelicopterSynthesisTest, Theorem3KeepsThePositionProjectionInTheClearanceBall) {
   HelicopterSynthesisRequest request;
   request.obstacle_clearance_m = 1.0;
-  const HelicopterSynthesis s = SynthesizeHelicopter(*basis_, request);
+  const HelicopterSynthesis s = SynthesizeHelicopter(basis(), request);
   std::printf("Theorem 3, clearance 1 m:\n");
   ExpectCertified(s, 303);
   EXPECT_TRUE(s.theorem3);
@@ -147,12 +143,12 @@ TEST_F(HelicopterSynthesisTest, Theorem3KeepsThePositionProjectionInTheClearance
 TEST_F(HelicopterSynthesisTest, ImpossibleRequestsAreOutcomesNotCrashes) {
   HelicopterSynthesisRequest zero;
   zero.obstacle_clearance_m = 0.0;
-  EXPECT_EQ(SynthesizeHelicopter(*basis_, zero).result.outcome,
+  EXPECT_EQ(SynthesizeHelicopter(basis(), zero).result.outcome,
             AntiWindupOutcome::kInfeasibleSynthesis);
   HelicopterSynthesisRequest weak;
   weak.effectiveness = VectorXd::Ones(5);
   weak.effectiveness(1) = 0.2;  // v_eq = 0.352 / 0.2 > 1: trim not holdable
-  const HelicopterSynthesis s = SynthesizeHelicopter(*basis_, weak);
+  const HelicopterSynthesis s = SynthesizeHelicopter(basis(), weak);
   EXPECT_EQ(s.result.outcome, AntiWindupOutcome::kInfeasibleSynthesis);
   EXPECT_FALSE(s.result.message.empty());
 }

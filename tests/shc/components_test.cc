@@ -13,6 +13,7 @@
 #include "engine/control/helicopter_synthesis.h"
 #include "engine/shc/flight.h"
 #include "tests/support/compare.h"
+#include "tests/support/shared_fixtures.h"
 
 namespace shc {
 namespace {
@@ -63,31 +64,22 @@ TEST(ComponentRegistryTest, ARegistryCopyTakesNewComponentsAndRefusesDuplicates)
 
 class ComponentFlightTest : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    context_ = new FlightContext(MakeFlightContext(model::HeliParameters{}, fdd::LnnWeights{}));
-  }
-  static void TearDownTestSuite() { delete context_; }
-  static FlightContext* context_;
+  static const FlightContext& context() { return test::DefaultFlightContext(); }
 };
-FlightContext* ComponentFlightTest::context_ = nullptr;
 
 // The oracle reports exactly the true condition from the first period at or after onset + delay.
 TEST_F(ComponentFlightTest, OracleReportsTheTrueFaultAtOnsetPlusDelay) {
   FlightSpec spec;
-  spec.fdd = fdd::DefaultDiagnoserOptions(context_->params);
-  spec.fault.actuator = 2;
-  spec.fault.kind = model::FaultKind::kAbrupt;
-  spec.fault.effectiveness = 0.37;
-  spec.fault.bias = 0.05;
-  spec.fault.onset_s = 3.01;
-  const fdd::State start = context_->fdd_model->trim_state();
-  const double ts = context_->params.integration.control_period_s;
+  spec.fdd = fdd::DefaultDiagnoserOptions(context().params);
+  spec.fault = {.actuator = 2, .kind = model::FaultKind::kAbrupt, .onset_s = 3.01, .effectiveness = 0.37, .bias = 0.05};
+  const fdd::State start = context().fdd_model->trim_state();
+  const double ts = context().params.integration.control_period_s;
   for (const double delay : {0.0, 0.25, 0.5, 1.0, 2.0}) {
     const std::unique_ptr<Diagnosis> oracle = ShippedComponents().diagnosis.Make(
-        ComponentRef{"oracle", {{"delay_s", delay}}}, DiagnosisSetup{*context_, spec, start});
-    const fdd::Input command = context_->fdd_model->trim_input();
+        ComponentRef{"oracle", {{"delay_s", delay}}}, DiagnosisSetup{context(), spec, start});
+    const fdd::Input command = context().fdd_model->trim_input();
     const model::Measurement y = model::Measurement::Zero();
-    const Vector<5> servos = context_->trim.servos;
+    const Vector<5> servos = context().trim.servos;
     double first = kAbsent;
     for (int k = 0; k < 400 && std::isnan(first); ++k) {
       const double t = k * ts;
@@ -111,15 +103,13 @@ TEST_F(ComponentFlightTest, OracleReportsTheTrueFaultAtOnsetPlusDelay) {
 // A stuck fault: the oracle's bias is the servo position the plant holds at that moment.
 TEST_F(ComponentFlightTest, OracleOfAStuckFaultHoldsTheServoPosition) {
   FlightSpec spec;
-  spec.fdd = fdd::DefaultDiagnoserOptions(context_->params);
-  spec.fault.actuator = 1;
-  spec.fault.kind = model::FaultKind::kStuck;
-  spec.fault.onset_s = 1.0;
+  spec.fdd = fdd::DefaultDiagnoserOptions(context().params);
+  spec.fault = {.actuator = 1, .kind = model::FaultKind::kStuck, .onset_s = 1.0};
   const std::unique_ptr<Diagnosis> oracle = ShippedComponents().diagnosis.Make(
-      ComponentRef{"oracle", {}}, DiagnosisSetup{*context_, spec, context_->fdd_model->trim_state()});
-  Vector<5> servos = context_->trim.servos;
+      ComponentRef{"oracle", {}}, DiagnosisSetup{context(), spec, context().fdd_model->trim_state()});
+  Vector<5> servos = context().trim.servos;
   servos(1) = 0.123;
-  const DiagnosisStep step = oracle->Step(DiagnosisInput{1.0, context_->fdd_model->trim_input(),
+  const DiagnosisStep step = oracle->Step(DiagnosisInput{1.0, context().fdd_model->trim_input(),
                                                          model::Measurement::Zero(), spec.fault, servos});
   ASSERT_TRUE(step.condition.has_value());
   EXPECT_EQ(step.condition->effectiveness, 0.0);
@@ -129,15 +119,12 @@ TEST_F(ComponentFlightTest, OracleOfAStuckFaultHoldsTheServoPosition) {
 // The shipped enum arms and their compositions fly the same flight bit for bit.
 TEST_F(ComponentFlightTest, EnumArmsAndTheirCompositionsFlyTheSame) {
   FlightSpec spec;
-  spec.fdd = fdd::DefaultDiagnoserOptions(context_->params);
+  spec.fdd = fdd::DefaultDiagnoserOptions(context().params);
   spec.duration_s = 14.0;
-  spec.fault.actuator = 0;
-  spec.fault.kind = model::FaultKind::kAbrupt;
-  spec.fault.effectiveness = 0.5;
-  spec.fault.onset_s = 4.0;
+  spec.fault = {.actuator = 0, .kind = model::FaultKind::kAbrupt, .onset_s = 4.0, .effectiveness = 0.5};
   for (const Arm arm : {Arm::kShc, Arm::kNoFtc, Arm::kOracleFdd}) {
-    const FlightResult a = Fly(*context_, spec, arm);
-    const FlightResult b = Fly(*context_, spec, *ShippedArm(ArmName(arm)));
+    const FlightResult a = Fly(context(), spec, arm);
+    const FlightResult b = Fly(context(), spec, *ShippedArm(ArmName(arm)));
     EXPECT_EQ(a.record.final_position_error_m, b.record.final_position_error_m) << ArmName(arm);
     EXPECT_EQ(a.record.t_detect, b.record.t_detect) << ArmName(arm);
     EXPECT_EQ(a.record.arm, ArmName(arm));

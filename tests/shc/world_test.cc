@@ -9,42 +9,38 @@
 #include "engine/model/canonical.h"
 #include "engine/model/plant.h"
 #include "engine/shc/flight.h"
+#include "tests/support/shared_fixtures.h"
 
 namespace shc {
 namespace {
 
 class WorldFlightTest : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    context_ = new FlightContext(MakeFlightContext(model::HeliParameters{}, fdd::LnnWeights{}));
-  }
-  static void TearDownTestSuite() { delete context_; }
+  static const FlightContext& context() { return test::DefaultFlightContext(); }
   static FlightSpec FaultFreeHover(double duration_s = 10.0) {
     FlightSpec s;
-    s.fdd = fdd::DefaultDiagnoserOptions(context_->params);
+    s.fdd = fdd::DefaultDiagnoserOptions(context().params);
     s.duration_s = duration_s;
     s.trace_every = 1;
     return s;
   }
-  static FlightContext* context_;
 };
-FlightContext* WorldFlightTest::context_ = nullptr;
 
 TEST_F(WorldFlightTest, DispersedMassReachesThePlantOnly) {
-  const std::string model_hash = context_->model_hash;
-  const fdd::State fdd_trim = context_->fdd_model->trim_state();
+  const std::string model_hash = context().model_hash;
+  const fdd::State fdd_trim = context().fdd_model->trim_state();
   FlightSpec s = FaultFreeHover();
   s.world.plant = {{"body.mass_kg", 8.9}, {"body.cg_offset_x_m", 0.01}};
-  const FlightResult heavy = Fly(*context_, s, Arm::kShc);
+  const FlightResult heavy = Fly(context(), s, Arm::kShc);
   EXPECT_EQ(heavy.plant_parameters.body.mass_kg, 8.9);
   EXPECT_EQ(heavy.plant_parameters.body.cg_offset_x_m, 0.01);
   EXPECT_NE(model::ModelHash(heavy.plant_parameters), model_hash);
   // The FDD's model and the designs' model are the nominal ones, before and after the flight.
-  EXPECT_EQ(context_->params.body.mass_kg, 8.2);
-  EXPECT_EQ(model::ModelHash(context_->params), model_hash);
-  EXPECT_EQ(context_->fdd_model->trim_state(), fdd_trim);
+  EXPECT_EQ(context().params.body.mass_kg, 8.2);
+  EXPECT_EQ(model::ModelHash(context().params), model_hash);
+  EXPECT_EQ(context().fdd_model->trim_state(), fdd_trim);
   // ... and the heavier plant flies differently from the nominal one with the same noise.
-  const FlightResult nominal = Fly(*context_, FaultFreeHover(), Arm::kShc);
+  const FlightResult nominal = Fly(context(), FaultFreeHover(), Arm::kShc);
   EXPECT_NE(heavy.record.final_position_error_m, nominal.record.final_position_error_m);
   EXPECT_EQ(heavy.record.outcome, FlightOutcome::kReachedGoal) << heavy.record.message;
 }
@@ -57,18 +53,18 @@ TEST_F(WorldFlightTest, SteadyWindFlightStartsTrimmedAndHolds) {
   FlightSpec s = FaultFreeHover();
   s.world.wind_speed_m_s = 5.0;
   s.world.wind_from_deg = 0.0;
-  const model::HeliParameters plant_params = PlantParameters(context_->params, s.world);
+  const model::HeliParameters plant_params = PlantParameters(context().params, s.world);
   const model::TrimResult trim = model::Trim(plant_params, 0.0);
   ASSERT_TRUE(trim.converged);
   model::Plant plant(plant_params, trim.state, trim.servos);
   for (int k = 0; k < 50; ++k) plant.Step(trim.servos);
   EXPECT_LT((plant.state() - trim.state).cwiseAbs().maxCoeff(), 1e-8) << "open loop at the world trim: no drift in 1 s";
-  const FlightResult r = Fly(*context_, s, Arm::kShc);
+  const FlightResult r = Fly(context(), s, Arm::kShc);
   EXPECT_EQ(r.record.outcome, FlightOutcome::kReachedGoal) << r.record.message;
   ASSERT_GT(r.trace.size(), 100u);
   EXPECT_NEAR(r.trace[10].wind_ned(0), -5.0, 1e-12);
   EXPECT_EQ(r.trace[10].turbulence, Vector3d::Zero());
-  EXPECT_LT(r.trace[0].attitude(1), context_->trim.pitch_rad) << "nose down into the wind at t = 0";
+  EXPECT_LT(r.trace[0].attitude(1), context().trim.pitch_rad) << "nose down into the wind at t = 0";
   double first_second = 0.0;
   for (const TraceRow& row : r.trace) {
     if (row.t <= 1.0) first_second = std::max(first_second, row.position.norm());
@@ -87,8 +83,8 @@ TEST_F(WorldFlightTest, TurbulenceDoesNotChangeTheSensorNoiseDraws) {
   faint.world.w20_m_s = 1e-9;
   FlightSpec other_seed = calm;
   other_seed.seed = 77;
-  const FlightResult a = Fly(*context_, calm, Arm::kShc), b = Fly(*context_, faint, Arm::kShc),
-                     c = Fly(*context_, other_seed, Arm::kShc);
+  const FlightResult a = Fly(context(), calm, Arm::kShc), b = Fly(context(), faint, Arm::kShc),
+                     c = Fly(context(), other_seed, Arm::kShc);
   ASSERT_EQ(a.trace.size(), b.trace.size());
   double faint_gap = 0.0, seed_gap = 0.0, gust = 0.0;
   for (std::size_t i = 0; i < a.trace.size(); ++i) {
@@ -107,7 +103,7 @@ TEST_F(WorldFlightTest, ModerateTurbulenceIsSeenInTheTraceAndIsDeterministic) {
   s.world.wind_from_deg = 270.0;  // from the west: blows east
   s.world.dryden = true;
   s.world.w20_m_s = 15.4;
-  const FlightResult a = Fly(*context_, s, Arm::kShc), b = Fly(*context_, s, Arm::kShc);
+  const FlightResult a = Fly(context(), s, Arm::kShc), b = Fly(context(), s, Arm::kShc);
   ASSERT_EQ(a.trace.size(), b.trace.size());
   double sum_east = 0.0, sum_sq_w = 0.0;
   for (std::size_t i = 0; i < a.trace.size(); ++i) {
@@ -128,7 +124,7 @@ TEST_F(WorldFlightTest, ModerateTurbulenceIsSeenInTheTraceAndIsDeterministic) {
 TEST_F(WorldFlightTest, NoTrimInTheWorldIsAnOutcomeNotACrash) {
   FlightSpec s = FaultFreeHover();
   s.world.plant = {{"body.mass_kg", 40.0}};  // needs CT ≈ 0.010 > CTmax = 0.0055
-  const FlightResult r = Fly(*context_, s, Arm::kShc);
+  const FlightResult r = Fly(context(), s, Arm::kShc);
   EXPECT_EQ(r.record.outcome, FlightOutcome::kError);
   EXPECT_NE(r.record.message.find("no hover trim"), std::string::npos) << r.record.message;
 }
@@ -136,7 +132,7 @@ TEST_F(WorldFlightTest, NoTrimInTheWorldIsAnOutcomeNotACrash) {
 TEST_F(WorldFlightTest, SensorBiasShiftsWhatTheFddSeesNotThePlant) {
   FlightSpec s = FaultFreeHover(20.0);
   s.world.sensor_bias[static_cast<int>(SensorGroup::kPosition)] = Vector3d(0.5, 0.0, 0.0);
-  const FlightResult r = Fly(*context_, s, Arm::kShc);
+  const FlightResult r = Fly(context(), s, Arm::kShc);
   // The loop holds the *measured* position at the reference: the true position settles 0.5 m south.
   EXPECT_NEAR(r.trace.back().position(0), -0.5, 0.1);
   EXPECT_NEAR(r.trace.back().position(1), 0.0, 0.1);
