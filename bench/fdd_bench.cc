@@ -80,12 +80,7 @@ void BM_FddPerSimulatedSecond(benchmark::State& state) {
   const Fixture& f = Get();
   // Measurements of a faulty flight recorded once; the loop times the diagnoser only.
   model::Plant plant(f.params, f.trim.state, f.trim.servos);
-  model::ActuatorFault fault;
-  fault.actuator = 0;
-  fault.kind = model::FaultKind::kAbrupt;
-  fault.effectiveness = 0.6;
-  fault.onset_s = 0.2;
-  plant.SetFault(fault);
+  plant.SetFault({.actuator = 0, .kind = model::FaultKind::kAbrupt, .onset_s = 0.2, .effectiveness = 0.6});
   model::SensorModel sensors(f.params.sensors, RandomStream(1, 0, StreamId("sensors")));
   constexpr int kSteps = 50;
   std::vector<fdd::MeasurementVector> y(kSteps);

@@ -16,12 +16,7 @@ namespace {
 TEST(FddNoAllocationTest, DiagnoserStepsDoNotAllocate) {
   const FddFlightSetup& setup = test::DefaultSetup();
   model::Plant plant(setup.params, setup.trim.state, setup.trim.servos);
-  model::ActuatorFault fault;
-  fault.actuator = 0;
-  fault.kind = model::FaultKind::kAbrupt;
-  fault.effectiveness = 0.6;
-  fault.onset_s = 1.0;
-  plant.SetFault(fault);
+  plant.SetFault({.actuator = 0, .kind = model::FaultKind::kAbrupt, .onset_s = 1.0, .effectiveness = 0.6});
   model::SensorModel sensors(setup.params.sensors, RandomStream(1, 0, StreamId("sensors")));
   FaultDiagnoser fdd(setup.model, LnnWeights{}, DefaultDiagnoserOptions(setup.params));
   fdd.Reset(setup.model.trim_state());

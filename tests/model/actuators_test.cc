@@ -57,11 +57,7 @@ TEST_F(PlantFaultTest, FaultActsBeforeTheServoClips) {
   // A command of 1.4 on a servo at λ = 0.5, ū = 0: the fault first gives 0.7, which is inside the
   // travel; clipping first would have given 0.5.
   Plant plant(params_, trim_.state, trim_.servos);
-  ActuatorFault f;
-  f.actuator = 1;
-  f.kind = FaultKind::kAbrupt;
-  f.effectiveness = 0.5;
-  plant.SetFault(f);
+  plant.SetFault({.actuator = 1, .kind = FaultKind::kAbrupt, .effectiveness = 0.5});
   ServoVector v = trim_.servos;
   v(1) = 1.4;
   plant.Step(v);
@@ -85,11 +81,7 @@ TEST_F(PlantFaultTest, ServoSlewsAtItsRateLimit) {
 
 TEST_F(PlantFaultTest, StuckServoHoldsItsPositionAtOnset) {
   Plant plant(params_, trim_.state, trim_.servos);
-  ActuatorFault f;
-  f.actuator = 3;
-  f.kind = FaultKind::kStuck;
-  f.onset_s = 0.1;
-  plant.SetFault(f);
+  plant.SetFault({.actuator = 3, .kind = FaultKind::kStuck, .onset_s = 0.1});
   ServoVector v = trim_.servos;
   for (int k = 0; k < 20; ++k) {
     v(3) = trim_.servos(3) + 0.01 * k;
