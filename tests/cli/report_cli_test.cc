@@ -39,6 +39,11 @@ class ReportCli : public ::testing::Test {
     delete db_;
   }
   static std::string Path(const std::string& name) { return *dir_ + "/" + name; }
+  // Writes `source` to the file `name` of the test directory and runs it with python3 on `args`.
+  static test::CommandResult RunPython(const std::string& name, const std::string& source, const std::string& args) {
+    test::WriteFile(Path(name), source);
+    return test::Run("python3 " + Path(name) + " " + args);
+  }
   static std::string* dir_;
   static std::string* db_;
 };
@@ -190,13 +195,13 @@ TEST_F(ReportCli, JsonValidatesAgainstTheSchema) {
   ASSERT_EQ(test::Run(kShc + " report " + *db_ + " -o " + Path("s1.json") + " --format json").exit_code, 0);
   ASSERT_NE(test::Run(kShc + " report " + *db_ + " -o " + Path("s2.json") + " --format json --require " +
                 Path("schema_gates.toml")).exit_code, 2);
-  const std::string script = Path("validate.py");
-  std::ofstream(script) << "import json, sys, jsonschema\n"
+  const auto r = RunPython("validate.py",
+                           "import json, sys, jsonschema\n"
                            "schema = json.load(open(sys.argv[1]))\n"
                            "jsonschema.Draft202012Validator.check_schema(schema)\n"
-                           "for f in sys.argv[2:]: jsonschema.validate(json.load(open(f)), schema, cls=jsonschema.Draft202012Validator)\n";
-  const auto r = test::Run("python3 " + script + " " + SHC_SOURCE_DIR + "/schemas/report.schema.json " + Path("s1.json") +
-                     " " + Path("s2.json"));
+                           "for f in sys.argv[2:]: jsonschema.validate(json.load(open(f)), schema, cls=jsonschema.Draft202012Validator)\n",
+                           std::string(SHC_SOURCE_DIR) + "/schemas/report.schema.json " + Path("s1.json") + " " +
+                               Path("s2.json"));
   EXPECT_EQ(r.exit_code, 0) << r.err;
 }
 
@@ -224,13 +229,13 @@ TEST_F(ReportCli, HtmlRendersInHeadlessChromium) {
   std::size_t svgs = 0;
   for (std::size_t i = html.find("<svg"); i != std::string::npos; i = html.find("<svg", i + 1)) ++svgs;
   ASSERT_GE(svgs, 5u);
-  const std::string script = Path("check_svg.py");
-  std::ofstream(script) << "import re, sys, xml.etree.ElementTree as ET\n"
-                           "html = open(sys.argv[1], encoding='utf-8').read()\n"
-                           "svgs = re.findall(r'<svg.*?</svg>', html, re.S)\n"
-                           "for s in svgs: ET.fromstring(s)\n"
-                           "print(len(svgs))\n";
-  const auto parsed = test::Run("python3 " + script + " " + html_path);
+  const auto parsed = RunPython("check_svg.py",
+                                "import re, sys, xml.etree.ElementTree as ET\n"
+                                "html = open(sys.argv[1], encoding='utf-8').read()\n"
+                                "svgs = re.findall(r'<svg.*?</svg>', html, re.S)\n"
+                                "for s in svgs: ET.fromstring(s)\n"
+                                "print(len(svgs))\n",
+                                html_path);
   ASSERT_EQ(parsed.exit_code, 0) << parsed.err;
   EXPECT_EQ(std::stoul(parsed.out), svgs);
 
@@ -255,21 +260,21 @@ TEST_F(ReportCli, HtmlRendersInHeadlessChromium) {
   EXPECT_EQ(be32(16), 1200u);
   EXPECT_EQ(be32(20), 4000u);
   // Non-trivial: many distinct scanlines (a blank page has one). Decoded with Python's zlib.
-  const std::string png_script = Path("check_png.py");
-  std::ofstream(png_script) << "import sys, zlib, struct\n"
-                               "d = open(sys.argv[1], 'rb').read()\n"
-                               "i, idat, w = 8, b'', 0\n"
-                               "while i < len(d):\n"
-                               "  n, t = struct.unpack('>I4s', d[i:i+8])\n"
-                               "  if t == b'IHDR': w, h, depth, color = struct.unpack('>IIBB', d[i+8:i+18])\n"
-                               "  if t == b'IDAT': idat += d[i+8:i+8+n]\n"
-                               "  i += 12 + n\n"
-                               "raw = zlib.decompress(idat)\n"
-                               "bpp = {2: 3, 6: 4, 0: 1, 4: 2}[color]\n"
-                               "stride = 1 + w * bpp\n"
-                               "rows = {raw[r*stride+1:(r+1)*stride] for r in range(len(raw)//stride)}\n"
-                               "print(len(rows))\n";
-  const auto rows = test::Run("python3 " + png_script + " " + png);
+  const auto rows = RunPython("check_png.py",
+                              "import sys, zlib, struct\n"
+                              "d = open(sys.argv[1], 'rb').read()\n"
+                              "i, idat, w = 8, b'', 0\n"
+                              "while i < len(d):\n"
+                              "  n, t = struct.unpack('>I4s', d[i:i+8])\n"
+                              "  if t == b'IHDR': w, h, depth, color = struct.unpack('>IIBB', d[i+8:i+18])\n"
+                              "  if t == b'IDAT': idat += d[i+8:i+8+n]\n"
+                              "  i += 12 + n\n"
+                              "raw = zlib.decompress(idat)\n"
+                              "bpp = {2: 3, 6: 4, 0: 1, 4: 2}[color]\n"
+                              "stride = 1 + w * bpp\n"
+                              "rows = {raw[r*stride+1:(r+1)*stride] for r in range(len(raw)//stride)}\n"
+                              "print(len(rows))\n",
+                              png);
   ASSERT_EQ(rows.exit_code, 0) << rows.err;
   EXPECT_GT(std::stoul(rows.out), 200u) << "the screenshot looks blank";
 }

@@ -1,6 +1,7 @@
 #include "engine/control/anti_windup.h"
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 
 #include <Eigen/Eigenvalues>
@@ -83,6 +84,24 @@ void Report(const char* name, const AntiWindupResult& r) {
               r.solver_code, r.Ec.norm());
 }
 
+// Theorem 2 on kBoundarySamples boundary points, reported under `name`.
+AntiWindupResult Theorem2(const ExtendedSystem& sys, const LqrWeights& weights, const char* name) {
+  AntiWindupOptions options;
+  options.num_samples = kBoundarySamples;
+  AntiWindupResult r = SynthesizeTheorem2(sys, weights, options);
+  Report(name, r);
+  return r;
+}
+
+// The sampled invariance check of r's design with the compensator's sign flipped (−Ec), on
+// kBoundarySamples points drawn from RandomStream(seed, 0, "flip").
+SampledCheck FlippedCompensatorCheck(const ExtendedSystem& sys, const LqrWeights& weights,
+                                     const AntiWindupResult& r, std::uint64_t seed) {
+  RandomStream rng(seed, 0, StreamId("flip"));
+  return CheckSampledInvariance(sys, weights, r.K, -r.Ec, r.P, VectorXd::Ones(2), kBoundarySamples,
+                                kInvarianceTolerance, rng);
+}
+
 TEST(AntiWindupTest, ExtendedSystemSigns) {
   const ExtendedSystem sys = SmallSystem();
   EXPECT_EQ(sys.num_states(), 6);
@@ -102,10 +121,7 @@ TEST(AntiWindupTest, ExtendedSystemSigns) {
 
 TEST(AntiWindupTest, Theorem2SmallPlantCertificate) {
   const ExtendedSystem sys = SmallSystem();
-  AntiWindupOptions options;
-  options.num_samples = kBoundarySamples;
-  const AntiWindupResult r = SynthesizeTheorem2(sys, Weights(6, 2, 0.1, 0.1), options);
-  Report("thm2 small", r);
+  const AntiWindupResult r = Theorem2(sys, Weights(6, 2, 0.1, 0.1), "thm2 small");
   ExpectVerified(r);
   EXPECT_EQ(r.certificate.sampled.num_samples, kBoundarySamples);
   EXPECT_EQ(r.lqr_outcome, DareOutcome::kSuccess);
@@ -123,20 +139,14 @@ ExtendedSystem WeaklyUnstableSystem() {
 TEST(AntiWindupTest, SaturatingBoundaryInvariantAndEcSignMatters) {
   const ExtendedSystem sys = WeaklyUnstableSystem();
   ASSERT_GT(SpectralRadius(sys.A.topLeftCorner(4, 4)), 1.0);
-  AntiWindupOptions options;
-  options.num_samples = kBoundarySamples;
   const LqrWeights weights = Weights(6, 2, 1e-4, 1e-4);  // weights scaled down
-  const AntiWindupResult r = SynthesizeTheorem2(sys, weights, options);
-  Report("thm2 weakly unstable, weights 1e-4", r);
+  const AntiWindupResult r = Theorem2(sys, weights, "thm2 weakly unstable, weights 1e-4");
   ExpectVerified(r);
   std::printf("saturating share of S's boundary: %.1f %% of %d points; all stay in S\n",
               100.0 * r.certificate.sampled.saturating_share, kBoundarySamples);
   EXPECT_GT(r.certificate.sampled.saturating_share, kSizeableSaturatingShare);
 
-  RandomStream rng(1, 0, StreamId("flip"));
-  const SampledCheck flipped = CheckSampledInvariance(sys, weights, r.K, -r.Ec, r.P,
-                                                      VectorXd::Ones(2), kBoundarySamples,
-                                                      kInvarianceTolerance, rng);
+  const SampledCheck flipped = FlippedCompensatorCheck(sys, weights, r, 1);
   std::printf("Ec sign flipped: %d/%d boundary points leave S, max V(x+) = %.4f\n",
               flipped.num_violations, flipped.num_samples, flipped.max_next_value);
   EXPECT_GT(flipped.num_violations, 0);
@@ -154,19 +164,13 @@ TEST(AntiWindupTest, HighGainSaturatingDesignNeedsItsCompensator) {
   Ac(3, 2) = 0.5;
   const ExtendedSystem sys = BuildExtendedSystem(MatrixXd::Identity(4, 4) + 0.02 * Ac,
                                                  3.0 * plant.Bh, plant.Ch, 0.02);
-  AntiWindupOptions options;
-  options.num_samples = kBoundarySamples;
   const LqrWeights weights = Weights(6, 2, 1.0, 1e-4);
-  const AntiWindupResult r = SynthesizeTheorem2(sys, weights, options);
-  Report("thm2 high gain", r);
+  const AntiWindupResult r = Theorem2(sys, weights, "thm2 high gain");
   ExpectVerified(r);
   std::printf("saturating share of S's boundary: %.1f %%\n",
               100.0 * r.certificate.sampled.saturating_share);
   EXPECT_GT(r.certificate.sampled.saturating_share, kSizeableSaturatingShare);
-  RandomStream rng(2, 0, StreamId("flip"));
-  const SampledCheck flipped = CheckSampledInvariance(sys, weights, r.K, -r.Ec, r.P,
-                                                      VectorXd::Ones(2), kBoundarySamples,
-                                                      kInvarianceTolerance, rng);
+  const SampledCheck flipped = FlippedCompensatorCheck(sys, weights, r, 2);
   std::printf("Ec sign flipped: max decrease excess %.3e (certified <= 0)\n",
               flipped.max_decrease_excess);
   EXPECT_GT(flipped.max_decrease_excess, kClearViolation);
@@ -240,10 +244,7 @@ TEST(AntiWindupTest, RealisticSize14Plus4StatesFiveInputs) {
   qx << 0, 0, 0, 0.01, 0.01, 0.01, 3, 1, 0.02, 0, 0, 0, 0.1, 0.1, 0.001, 0.001, 0.003, 0.01;
   qu << 1, 1, 1, 0.5, 0.1;
   const LqrWeights weights{qx.asDiagonal(), qu.asDiagonal()};
-  AntiWindupOptions options;
-  options.num_samples = kBoundarySamples;
-  const AntiWindupResult r = SynthesizeTheorem2(sys, weights, options);
-  Report("thm2 14+4 states, 5 inputs", r);
+  const AntiWindupResult r = Theorem2(sys, weights, "thm2 14+4 states, 5 inputs");
   std::printf("solver converged: %s (%s)\n", r.solver_converged ? "yes" : "no", r.message.c_str());
   ExpectVerified(r);
   EXPECT_EQ(r.K.rows(), 5);
