@@ -10,6 +10,7 @@
 /// truth per step for NEES and the LNN's training data (fdd/lnn_training.h, `shc fdd calibrate`
 /// benchmarks). The fdd module cannot call the shc module (module graph), and the SHC flight's
 /// record carries outcomes, not filter consistency; the two share the plant, sensors and FDD code.
+/// This flight and joint_flight.h share one step loop (hover_loop.h).
 ///
 /// Per step k (t_k = k Ts):  v = clip(u* + K (x_fb − x*) [+ dither], ±1), x_fb = x̂k−1|k−1 (the
 /// EKF estimate, default) or the true design state; plant.Step(v); y = sensors(x_k);
