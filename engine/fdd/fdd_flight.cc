@@ -83,10 +83,7 @@ FddFlightResult FlyFddFlight(const FddFlightSetup& setup, const FddFlightSpec& s
   FlyHoverLoop(setup, spec, result, command, observe);
 
   const WssrDetector& detector = fdd.detector();
-  result.detected = detector.detected();
-  result.t_alarm = detector.alarm_time();
-  result.t_detect = detector.detect_time();
-  result.t_first_exceedance = detector.first_exceedance_time();
+  RecordDetection(detector, result);
   result.max_wssr = detector.max_wssr();
   result.max_persistent_wssr = detector.max_persistent_wssr();
   result.isolated_actuator = fdd.bank().isolated();

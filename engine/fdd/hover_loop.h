@@ -32,6 +32,16 @@ inline bool HoverLost(const HoverFlightConditions& spec, const State& x) {
          x.head<3>().norm() > spec.lost_position_m;
 }
 
+/// Copies the detection times of `detector` into `result` (WssrDetector and HealthBandDetector
+/// have the same four accessors).
+template <class Detector>
+void RecordDetection(const Detector& detector, HoverFlightResult& result) {
+  result.detected = detector.detected();
+  result.t_alarm = detector.alarm_time();
+  result.t_detect = detector.detect_time();
+  result.t_first_exceedance = detector.first_exceedance_time();
+}
+
 /// Flies the loop of the file comment. `command(const model::Plant&) -> Input`;
 /// `observe(const model::Plant&, double t, const Input& v, const model::Measurement& y,
 /// const State& x_true) -> bool` (false: the filter diverged).

@@ -20,10 +20,7 @@ Effectiveness TrueEffectiveness(const model::ActuatorFault& fault, double t) {
 
 void Finish(const JointDiagnoser& fdd, JointFlightResult& result) {
   const HealthBandDetector& band = fdd.band();
-  result.detected = band.detected();
-  result.t_alarm = band.alarm_time();
-  result.t_detect = band.detect_time();
-  result.t_first_exceedance = band.first_exceedance_time();
+  RecordDetection(band, result);
   result.isolated_actuator = band.isolated();
   result.t_isolate = band.detect_time();
   result.lambda_hat = fdd.filter().effectiveness();
