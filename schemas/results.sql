@@ -49,9 +49,12 @@
 --   v_outcomes             number of flights per arm × outcome.
 --   v_isolation_confusion  number of flights per arm × true actuator × isolated actuator (-1 = none).
 --   v_detection_delay      detected faulty flights with their delay, for quantiles in the report.
+--   v_survival             per arm: flights n, survived, mission_complete, recovered of the faulty ones.
+--   v_safety_pairs         one row per flight and pair of arms (arm_a before arm_b in name order) with
+--                          both arms' survived, mission_complete and outcome: the McNemar pairs.
 
 PRAGMA application_id = 1397244721;
-PRAGMA user_version = 1;
+PRAGMA user_version = 2;
 
 CREATE TABLE campaign (
   id              INTEGER PRIMARY KEY,
@@ -112,6 +115,14 @@ CREATE TABLE flight (
   -- cost (wall clock; not part of the content hash)
   synthesis_ms                  REAL NOT NULL,
   wall_ms                       REAL NOT NULL,
+  -- safety (engine/shc/safety_monitor.h; thresholds of [safety])
+  survived                      INTEGER NOT NULL CHECK (survived IN (0, 1)),
+  mission_complete              INTEGER NOT NULL CHECK (mission_complete IN (0, 1)),
+  recovered                     INTEGER CHECK (recovered IN (0, 1)),
+  t_recover_s                   REAL,
+  max_deviation_after_fault_m   REAL,
+  t_unsafe_s                    REAL,
+  safety_violation              TEXT NOT NULL,
   PRIMARY KEY (flight_index, arm)
 ) STRICT;
 
@@ -203,3 +214,23 @@ SELECT campaign_id, arm, flight_index, fault_actuator, fault_kind, fault_lambda,
        detection_delay_s
 FROM flight
 WHERE fault_actuator <> -1 AND detected = 1 AND detection_delay_s IS NOT NULL;
+
+CREATE VIEW v_survival AS
+SELECT campaign_id, arm,
+       COUNT(*)                                                   AS n,
+       SUM(survived)                                              AS survived,
+       SUM(mission_complete)                                      AS mission_complete,
+       SUM(fault_actuator <> -1)                                  AS n_faulty,
+       SUM(CASE WHEN fault_actuator <> -1 THEN recovered ELSE 0 END) AS recovered
+FROM flight
+GROUP BY campaign_id, arm;
+
+CREATE VIEW v_safety_pairs AS
+SELECT a.campaign_id, a.flight_index, a.arm AS arm_a, b.arm AS arm_b,
+       a.fault_actuator, a.fault_kind, a.t_fault_s, a.fault_lambda, a.fault_bias,
+       a.survived AS survived_a, b.survived AS survived_b,
+       a.mission_complete AS mission_a, b.mission_complete AS mission_b,
+       a.outcome AS outcome_a, b.outcome AS outcome_b,
+       a.safety_violation AS violation_a, b.safety_violation AS violation_b
+FROM flight AS a JOIN flight AS b
+  ON b.campaign_id = a.campaign_id AND b.flight_index = a.flight_index AND a.arm < b.arm;

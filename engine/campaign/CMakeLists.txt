@@ -6,6 +6,7 @@ shc_add_library(campaign
     flight_row.cc
     batch_writer.cc
     spec.cc
+    safety_spec.cc
     runner.cc
     record_json.cc
   DEPS shc::common Boost::boost shc::shc SQLite::SQLite3 Threads::Threads shc::io shc::fdd_io TBB::tbb

@@ -1,4 +1,5 @@
 #include "engine/campaign/spec.h"
+#include "engine/campaign/safety_spec.h"
 
 #include <algorithm>
 #include <charconv>
@@ -819,6 +820,7 @@ Json ResolvedJson(const CampaignSpec& s) {
               {"envelope",
                {{"max_attitude_rad", s.max_attitude_rad}, {"max_path_deviation_m", s.max_path_deviation_m}}},
               {"traces", traces}};
+  if (AnySafetyLimit(s.safety)) resolved["safety"] = SafetyJson(s.safety);  // absent: spec hash unchanged
   if (s.has_world) AddWorldJson(s, &resolved);  // absent: the spec hash of a still-air spec is unchanged
   return resolved;
 }
@@ -1048,6 +1050,7 @@ Result<CampaignSpec> ParseCampaignSpec(const std::string& text, const std::strin
     r.Integer("every", &spec.traces.every, 1, 100000);
     r.Finish();
   }
+  if (const toml::table* t = top.Section("safety")) ReadSafetySection(*t, file, &errors, &spec.safety);
   ReadWorldSections(&top, &spec);
   top.Finish();
   if (errors.empty()) {
@@ -1204,6 +1207,7 @@ SampledFlight SampleFlight(const CampaignSpec& spec, const Design& design, std::
   fs.lambda_grid = spec.fdd.lambda_grid;
   fs.max_attitude_rad = spec.max_attitude_rad;
   fs.max_path_deviation_m = spec.max_path_deviation_m;
+  fs.safety = spec.safety;
   fs.trace_every = 0;
   if (!fault_free) {
     // The spec's rules admit only these names (ReadFaultSection), so both lookups succeed.

@@ -133,6 +133,7 @@ struct CampaignSpec {
   Dispersion position_offset_m = Constant{0.0};  ///< initial offset per NED axis [m], |x| ≤ 10
   double max_attitude_rad = 1.0;                 ///< lost_control envelope
   double max_path_deviation_m = 15.0;
+  SafetyLimits safety;                           ///< [safety] (campaign/safety_spec.h); absent keys: the envelope's
   TraceSpec traces;
   // ---- the world (new sections; absent = the still world) ----
   bool has_world = false;                  ///< any of [environment], [plant], [sensors] present

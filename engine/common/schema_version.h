@@ -14,7 +14,7 @@ namespace shc {
 
 /// The schema version this build writes and reads; equals the `PRAGMA user_version` of
 /// schemas/results.sql (tested).
-inline constexpr int kResultsSchemaVersion = 1;
+inline constexpr int kResultsSchemaVersion = 2;
 
 /// "" if `found` is `current`, else the rule the database at `path` breaks, with what to do.
 /// `current` is a parameter only so that the migration message can be tested before a second

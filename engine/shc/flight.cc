@@ -16,6 +16,7 @@
 #include "engine/model/turbulence.h"
 #include "engine/planning/ellipsoid.h"
 #include "engine/planning/path.h"
+#include "engine/shc/safety_monitor.h"
 
 namespace shc {
 namespace {
@@ -394,6 +395,7 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm, 
 
   FlightOutcome outcome = FlightOutcome::kTimeout;
   bool ended = false;
+  SafetyMonitor safety(spec, params.main_rotor.nominal_speed_rad_s);
   for (int k = 0; k <= periods && !ended; ++k) {
     const double t = k * ts;
     const model::AirframeState& x = plant.state();
@@ -591,6 +593,7 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm, 
     } else {
       saturated_run_s = 0.0;
     }
+    safety.Step(t + ts, plant.state(), current.centre, any_clipped);
     if (spec.trace_every > 0 && k % spec.trace_every == 0) {
       TraceRow row;
       row.t = t;
@@ -623,6 +626,7 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, Arm arm, 
     }
   }
   r.outcome = outcome;
+  safety.Fill(&r);
 
   // ---- FDD record ----
   const fdd::WssrDetector& detector = diagnoser.detector();

@@ -103,6 +103,14 @@ struct FlightRecord {
   // cost (wall clock)
   double synthesis_ms = 0.0;
   double wall_ms = 0.0;
+  // safety (engine/shc/safety_monitor.h)
+  bool survived = false;
+  bool mission_complete = false;
+  std::optional<bool> recovered;
+  std::optional<double> t_recover_s;
+  std::optional<double> max_deviation_after_fault_m;
+  std::optional<double> t_unsafe_s;
+  std::string safety_violation;
 
   /// Calls v->Field(name, &member, FieldInfo) for every field, in column order. `name` is the SQL
   /// column and the JSON key.
@@ -156,6 +164,13 @@ struct FlightRecord {
     v->Field("time_saturated_s", &r.time_saturated_s, {.unit = "s", .doc = "time with any actuator command clipped"});
     v->Field("synthesis_ms", &r.synthesis_ms, {.unit = "ms", .doc = "controller synthesis time", .hashed = false});
     v->Field("wall_ms", &r.wall_ms, {.unit = "ms", .doc = "wall-clock time of the flight", .hashed = false});
+    v->Field("survived", &r.survived, {.doc = "no loss of control, collision, corridor exit or unrecovered saturation ([safety])"});
+    v->Field("mission_complete", &r.mission_complete, {.doc = "survived and at the goal within tolerance by the deadline"});
+    v->Field("recovered", &r.recovered, {.doc = "back within the recovery tolerance of the reference at the end, held (fault flights)"});
+    v->Field("t_recover_s", &r.t_recover_s, {.unit = "s", .doc = "time from onset to the start of the final in-tolerance run"});
+    v->Field("max_deviation_after_fault_m", &r.max_deviation_after_fault_m, {.unit = "m", .doc = "max distance from the path from onset on"});
+    v->Field("t_unsafe_s", &r.t_unsafe_s, {.unit = "s", .doc = "first broken survival rule"});
+    v->Field("safety_violation", &r.safety_violation, {.doc = "that rule: corridor | attitude | rotor_speed | collision | non_finite | saturation | outcome <name>; empty if survived"});
   }
 };
 

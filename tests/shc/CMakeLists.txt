@@ -1,2 +1,3 @@
 shc_add_test(shc_flight_test SOURCES flight_test.cc DEPS shc::shc shc_test_support LABELS scenario)
 shc_add_test(shc_world_test SOURCES world_test.cc DEPS shc::shc shc_test_support LABELS scenario)
+shc_add_test(shc_safety_monitor_test SOURCES safety_monitor_test.cc DEPS shc::shc LABELS unit)
