@@ -1,4 +1,5 @@
 #include "analysis/report/format.h"
+#include "analysis/report/survival.h"
 
 #include <cstdio>
 #include <string>
@@ -583,6 +584,7 @@ Layout LayoutReport(const json& report) {
       x.blocks.push_back(TableBlock(t));
     }
   }
+  if (report.contains("survival")) LayoutSurvival(report, &s);  // survival.h: after the summary
   layout.sections = std::move(s);
   return layout;
 }

@@ -16,7 +16,7 @@ namespace shc::report {
 
 /// Section ids of the HTML (element ids) and Markdown (anchors), in order.
 inline constexpr const char* kSectionIds[] = {
-    "summary",  "detection",     "false-alarm",    "isolation",  "confusion", "outcomes",
+    "summary",  "survival", "discordant", "detection",     "false-alarm",    "isolation",  "confusion", "outcomes",
     "conditional-safety", "delay", "identification", "deadline", "recoverability",
     "stratified", "world-strata", "paired", "convergence",    "roc",        "zero-failure", "gates"};
 

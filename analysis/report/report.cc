@@ -1,4 +1,5 @@
 #include "analysis/report/report.h"
+#include "analysis/report/survival.h"
 
 #include <algorithm>
 #include <cmath>
@@ -552,7 +553,9 @@ json ComputeReport(const DatabaseContents& contents) {
 Result<json> BuildReport(const std::string& database_path) {
   Result<DatabaseContents> contents = ReadDatabase(database_path);
   if (!contents.ok()) return contents.errors();
-  return ComputeReport(contents.value());
+  json report = ComputeReport(contents.value());
+  if (std::vector<Diagnostic> e = AddSurvival(database_path, &report); !e.empty()) return e;  // survival.h
+  return report;
 }
 
 }  // namespace shc::report

@@ -7,3 +7,4 @@ shc_add_test(analysis_report_test SOURCES report_test.cc DEPS shc::report shc::c
 if(EXISTS ${PROJECT_SOURCE_DIR}/engine/campaign/store.h)  # the engine's store (being finished separately)
   shc_add_test(analysis_report_store_test SOURCES report_store_test.cc DEPS shc::report shc::campaign SQLite::SQLite3 shc_test_support LABELS unit)
 endif()
+shc_add_test(analysis_survival_report_test SOURCES survival_report_test.cc DEPS shc::report shc::campaign SQLite::SQLite3 shc_test_support LABELS unit)
