@@ -123,6 +123,7 @@ CREATE TABLE flight (
   max_deviation_after_fault_m   REAL,
   t_unsafe_s                    REAL,
   safety_violation              TEXT NOT NULL,
+  fault_path_fraction           REAL CHECK (fault_path_fraction BETWEEN 0 AND 1),
   PRIMARY KEY (flight_index, arm)
 ) STRICT;
 

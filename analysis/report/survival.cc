@@ -106,28 +106,35 @@ json PairJson(const std::string& db, const std::string& first, const std::string
 // Not-survived faulty flights per arm by onset bin (equal width over the campaign's onsets).
 json UnsurvivedOnsets(sqlite3* db, std::int64_t campaign, const std::vector<std::string>& arms, std::string* error) {
   std::optional<double> lo, hi;
-  std::vector<std::tuple<std::string, double, bool>> rows;
-  const std::string sql = "SELECT arm, t_fault_s, survived FROM v_flight_fdd WHERE fault_actuator <> -1 AND "
+  std::vector<std::tuple<std::string, double, bool, double>> rows;  // arm, onset, survived, path fraction
+  const std::string sql = "SELECT arm, t_fault_s, survived, COALESCE(fault_path_fraction, -1) FROM v_flight_fdd WHERE fault_actuator <> -1 AND "
                           "t_fault_s IS NOT NULL AND campaign_id = " + std::to_string(campaign);
   *error = Query(db, sql.c_str(), [&](sqlite3_stmt* s) {
     const double t = sqlite3_column_double(s, 1);
-    rows.emplace_back(Text(s, 0), t, sqlite3_column_int64(s, 2) != 0);
+    rows.emplace_back(Text(s, 0), t, sqlite3_column_int64(s, 2) != 0, sqlite3_column_double(s, 3));
     lo = lo ? std::min(*lo, t) : t;
     hi = hi ? std::max(*hi, t) : t;
   });
-  json out = {{"edges_s", json::array()}, {"arms", json::array()}};
+  json out = {{"edges_s", json::array()}, {"arms", json::array()}, {"path_fraction_edges", json::array()}};
   if (!lo) return out;
   const int n = *hi > *lo ? kUnsurvivedOnsetBins : 1;
   for (int b = 0; b <= n; ++b) out["edges_s"].push_back(b == n ? *hi : *lo + (*hi - *lo) * b / n);
+  for (int b = 0; b <= kUnsurvivedOnsetBins; ++b) out["path_fraction_edges"].push_back(double(b) / kUnsurvivedOnsetBins);
   for (const std::string& arm : arms) {
     std::vector<std::uint64_t> lost(n, 0), total(n, 0);
-    for (const auto& [a, t, survived] : rows) {
+    std::vector<std::uint64_t> path_lost(kUnsurvivedOnsetBins, 0), path_total(kUnsurvivedOnsetBins, 0);
+    for (const auto& [a, t, survived, fraction] : rows) {
       if (a != arm) continue;
       const int b = std::min(n - 1, static_cast<int>(n * (t - *lo) / std::max(*hi - *lo, 1e-300)));
       ++total[b];
       if (!survived) ++lost[b];
+      if (fraction < 0.0) continue;  // fault-free or a one-node scene: no position along a path
+      const int p = std::min(kUnsurvivedOnsetBins - 1, static_cast<int>(kUnsurvivedOnsetBins * fraction));
+      ++path_total[p];
+      if (!survived) ++path_lost[p];
     }
-    out["arms"].push_back(json{{"name", arm}, {"not_survived", lost}, {"faulty", total}});
+    out["arms"].push_back(json{{"name", arm}, {"not_survived", lost}, {"faulty", total},
+                               {"not_survived_by_path", path_lost}, {"faulty_by_path", path_total}});
   }
   return out;
 }
@@ -302,6 +309,22 @@ void LayoutSurvival(const json& report, std::vector<Section>* sections) {
         where.rows.push_back(row);
       }
       survival.blocks.push_back(TableOf(where));
+      Table along{prefix + "Faulty flights not survived by where on the path the fault began (arc length / path length)",
+                  {"arm"}, {}};
+      const json& pe = onsets.at("path_fraction_edges");
+      for (std::size_t b = 0; b + 1 < pe.size(); ++b) {
+        along.header.push_back("[" + FormatValue(pe[b]) + ", " + FormatValue(pe[b + 1]) + (b + 2 == pe.size() ? "]" : ")"));
+      }
+      std::uint64_t on_path = 0;
+      for (const json& a : onsets.at("arms")) {
+        std::vector<std::string> row{a.at("name").get<std::string>()};
+        for (std::size_t b = 0; b < a.at("faulty_by_path").size(); ++b) {
+          on_path += a.at("faulty_by_path")[b].get<std::uint64_t>();
+          row.push_back(a.at("not_survived_by_path")[b].dump() + "/" + a.at("faulty_by_path")[b].dump());
+        }
+        along.rows.push_back(row);
+      }
+      if (on_path > 0) survival.blocks.push_back(TableOf(along));
     }
   }
   const auto at = sections->empty() ? sections->end() : sections->begin() + 1;

@@ -754,6 +754,23 @@ Json DispersionJson(const Dispersion& d) {
 
 Json Vector3Json(const Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
 
+// [obstacles] present with anything but the identity (offset 0, scale 1).
+bool HasObstacleDispersion(const CampaignSpec& s) {
+  const auto* offset = std::get_if<Constant>(&s.obstacle_offset_m);
+  const auto* scale = std::get_if<Constant>(&s.obstacle_radius_scale);
+  return offset == nullptr || scale == nullptr || offset->value != 0.0 || scale->value != 1.0;
+}
+
+// The flight's obstacles [{center, radius_m}], each moved by `offset` and scaled by `scale`.
+Json ObstaclesJson(const std::vector<SphereObstacle>& obstacles, const Vector3d& offset, double scale) {
+  Json j = Json::array();
+  for (const SphereObstacle& o : obstacles) {
+    j.push_back(Json{{"center", Vector3Json(o.center + offset)}, {"radius_m", o.radius_m * scale}});
+  }
+  return j;
+}
+
+
 Json AddWorldJsonValue(const std::optional<Dispersion>& d) { return d ? DispersionJson(*d) : Json(); }
 
 // The world sections of the resolved spec.
@@ -820,7 +837,11 @@ Json ResolvedJson(const CampaignSpec& s) {
               {"envelope",
                {{"max_attitude_rad", s.max_attitude_rad}, {"max_path_deviation_m", s.max_path_deviation_m}}},
               {"traces", traces}};
-  if (AnySafetyLimit(s.safety)) resolved["safety"] = SafetyJson(s.safety);  // absent: spec hash unchanged
+  if (AnySafetyLimit(s.safety)) resolved["safety"] = SafetyJson(s.safety);
+  if (HasObstacleDispersion(s)) {
+    resolved["obstacles"] = {{"center_offset_m", DispersionJson(s.obstacle_offset_m)},
+                             {"radius_scale", DispersionJson(s.obstacle_radius_scale)}};
+  }  // absent: spec hash unchanged
   if (s.has_world) AddWorldJson(s, &resolved);  // absent: the spec hash of a still-air spec is unchanged
   return resolved;
 }
@@ -962,6 +983,7 @@ Json ParametersJson(const FlightSpec& f) {
   j["hard_over_position"] =
       active && fault.kind == model::FaultKind::kHardOver ? Json(fault.hard_over_position) : Json();
   if (!f.world.IsStill()) j["world"] = WorldJson(f.world, f.sensor_noise_scale);
+  if (f.obstacles_dispersed) j["obstacles"] = ObstaclesJson(f.scene.obstacles, Vector3d::Zero(), 1.0);
   return j;
 }
 
@@ -1024,6 +1046,12 @@ Result<CampaignSpec> ParseCampaignSpec(const std::string& text, const std::strin
       r.Error(t->get("position_offset_m"), "position_offset_m",
               "mean and sd must be within " + FormatNumber(kMaxInitialOffsetM) + " m of the start");
     }
+  }
+  if (const toml::table* t = top.Section("obstacles")) {  // every obstacle moved and scaled alike
+    Reader r(*t, file, "obstacles.", &errors);
+    ReadDispersion(&r, "center_offset_m", &spec.obstacle_offset_m, Numbers(-kMaxInitialOffsetM, kMaxInitialOffsetM));
+    ReadDispersion(&r, "radius_scale", &spec.obstacle_radius_scale, Numbers(0.1, 10.0));
+    r.Finish();
   }
   if (const toml::table* t = top.Section("envelope")) {
     Reader r(*t, file, "envelope.", &errors);
@@ -1155,6 +1183,8 @@ DesignDims DimsOf(const CampaignSpec& spec) {
   count(spec.noise_scale);
   count(spec.position_offset_m, 3);
   CountWorldDims(spec, count);
+  count(spec.obstacle_offset_m, 3);  // after the world: specs without [obstacles] sample as before
+  count(spec.obstacle_radius_scale);
   return dims;
 }
 
@@ -1192,6 +1222,9 @@ SampledFlight SampleFlight(const CampaignSpec& spec, const Design& design, std::
   Vector3d offset;
   for (int axis = 0; axis < 3; ++axis) offset(axis) = cursor.DrawNumber(spec.position_offset_m);
   const World world = DrawWorld(spec, &cursor);
+  Vector3d obstacle_offset;
+  for (int axis = 0; axis < 3; ++axis) obstacle_offset(axis) = cursor.DrawNumber(spec.obstacle_offset_m);
+  const double radius_scale = cursor.DrawNumber(spec.obstacle_radius_scale);
 
   SampledFlight out;
   FlightSpec& fs = out.flight;
@@ -1199,6 +1232,7 @@ SampledFlight SampleFlight(const CampaignSpec& spec, const Design& design, std::
   fs.seed = FlightSeed(spec.seed, index);
   fs.duration_s = spec.duration_s;
   fs.scene = spec.scene;
+  for (SphereObstacle& o : fs.scene.obstacles) o = SphereObstacle{o.center + obstacle_offset, o.radius_m * radius_scale};
   fs.sensor_noise_scale = noise;
   fs.initial_position_offset_m = offset;
   fs.world = world;
@@ -1208,6 +1242,7 @@ SampledFlight SampleFlight(const CampaignSpec& spec, const Design& design, std::
   fs.max_attitude_rad = spec.max_attitude_rad;
   fs.max_path_deviation_m = spec.max_path_deviation_m;
   fs.safety = spec.safety;
+  fs.obstacles_dispersed = HasObstacleDispersion(spec);
   fs.trace_every = 0;
   if (!fault_free) {
     // The spec's rules admit only these names (ReadFaultSection), so both lookups succeed.
@@ -1246,6 +1281,7 @@ SampledFlight SampleFlight(const CampaignSpec& spec, const Design& design, std::
   s["ramp_s"] = !fault_free && kind == "incipient" ? Json(ramp) : Json();
   s["hard_over_position"] = !fault_free && kind == "hard_over" ? Json(hard_over) : Json();
   if (!world.IsStill()) s["world"] = WorldJson(world, noise);
+  if (HasObstacleDispersion(spec)) s["obstacles"] = ObstaclesJson(spec.scene.obstacles, obstacle_offset, radius_scale);
   out.sampled_json = s.dump();
   return out;
 }

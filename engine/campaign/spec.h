@@ -131,6 +131,10 @@ struct CampaignSpec {
   FddSpec fdd;
   Dispersion noise_scale = Constant{1.0};        ///< multiplies every sensor σ, ≥ 0
   Dispersion position_offset_m = Constant{0.0};  ///< initial offset per NED axis [m], |x| ≤ 10
+  /// [obstacles]: every obstacle's centre moved by one offset per NED axis [m] (|x| ≤ 10) and its
+  /// radius multiplied by one factor (in [0.1, 10]); drawn after the world's coordinates.
+  Dispersion obstacle_offset_m = Constant{0.0};
+  Dispersion obstacle_radius_scale = Constant{1.0};
   double max_attitude_rad = 1.0;                 ///< lost_control envelope
   double max_path_deviation_m = 15.0;
   SafetyLimits safety;                           ///< [safety] (campaign/safety_spec.h); absent keys: the envelope's

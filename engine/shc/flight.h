@@ -151,6 +151,7 @@ struct FlightSpec {
   double max_attitude_rad = 1.0;
   double max_path_deviation_m = 15.0;
   double saturation_window_s = 2.0;     ///< saturated in all of the last window: unrecovered
+  bool obstacles_dispersed = false;     ///< the scene's obstacles were sampled ([obstacles]): the record's parameters list them
   SafetyLimits safety;                  ///< what survived / mission_complete / recovered mean (safety_monitor.h)
   /// Trace decimation: record every n-th period (0 = no trace).
   int trace_every = 0;

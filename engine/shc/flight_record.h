@@ -111,6 +111,7 @@ struct FlightRecord {
   std::optional<double> max_deviation_after_fault_m;
   std::optional<double> t_unsafe_s;
   std::string safety_violation;
+  std::optional<double> fault_path_fraction;
 
   /// Calls v->Field(name, &member, FieldInfo) for every field, in column order. `name` is the SQL
   /// column and the JSON key.
@@ -171,6 +172,7 @@ struct FlightRecord {
     v->Field("max_deviation_after_fault_m", &r.max_deviation_after_fault_m, {.unit = "m", .doc = "max distance from the path from onset on"});
     v->Field("t_unsafe_s", &r.t_unsafe_s, {.unit = "s", .doc = "first broken survival rule"});
     v->Field("safety_violation", &r.safety_violation, {.doc = "that rule: corridor | attitude | rotor_speed | collision | non_finite | saturation | outcome <name>; empty if survived"});
+    v->Field("fault_path_fraction", &r.fault_path_fraction, {.doc = "where on the path the fault began: arc length at onset / path length"});
   }
 };
 

@@ -97,6 +97,7 @@ void SafetyMonitor::Step(const SafetySample& s) {
   }
   // Recovery: post-onset samples only.
   if (onset_s_ && s.t_s >= *onset_s_) {
+    if (!fault_path_fraction_ && path_) fault_path_fraction_ = path_->Project(s.position) / path_->Length();
     max_deviation_after_fault_ = std::max(max_deviation_after_fault_.value_or(0.0), d_path);
     if ((s.position - s.reference).norm() <= limits_.recovery_tolerance_m) {
       if (!reference_run_since_) reference_run_since_ = s.t_s;
@@ -124,6 +125,7 @@ SafetyVerdict SafetyMonitor::Verdict(FlightOutcome outcome) const {
   v.mission_complete = v.survived && goal_run_since_ && *goal_run_since_ <= limits_.deadline_s + kTimeEpsilonS;
   if (onset_s_) {
     v.max_deviation_after_fault_m = max_deviation_after_fault_;
+    v.fault_path_fraction = fault_path_fraction_;
     const bool held = reference_run_since_ && t_last_ - *reference_run_since_ >= limits_.hold_time_s - kTimeEpsilonS;
     v.recovered = v.survived && held;
     if (*v.recovered) v.t_recover_s = std::max(0.0, *reference_run_since_ - *onset_s_);
@@ -140,6 +142,7 @@ void SafetyMonitor::Fill(FlightRecord* record) const {
   record->max_deviation_after_fault_m = v.max_deviation_after_fault_m;
   record->t_unsafe_s = v.t_unsafe_s;
   record->safety_violation = v.violation;
+  record->fault_path_fraction = v.fault_path_fraction;
 }
 
 }  // namespace shc

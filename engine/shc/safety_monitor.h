@@ -19,6 +19,9 @@
 ///   t_recover_s       start of that run − onset [s] (0 if the flight never left the tolerance).
 ///   max_deviation_after_fault_m  max d_path over the samples at or after onset [m].
 ///   t_unsafe_s        time of the first broken survival rule [s].
+///   fault_path_fraction  where the fault began: the arc length of the projection of p onto the
+///                     path at the first sample at or after onset, over the path's length (absent
+///                     for a fault-free flight and a one-node scene) [-].
 ///
 /// Samples are judged as given: a departure and a return between two samples is not seen. A flight
 /// feeds one sample per control period, the state after each plant step (flight.cc).
@@ -61,6 +64,7 @@ struct SafetyVerdict {
   std::optional<double> t_recover_s;          ///< absent unless recovered
   std::optional<double> max_deviation_after_fault_m;
   std::optional<double> t_unsafe_s;           ///< absent when survived
+  std::optional<double> fault_path_fraction;  ///< in [0, 1]; absent fault-free or for a one-node scene
   std::string violation;                      ///< the first broken rule, "" when survived
 };
 
@@ -101,6 +105,7 @@ class SafetyMonitor {
   std::optional<double> goal_run_since_;      // start of the current run within goal tolerance
   std::optional<double> reference_run_since_; // start of the current post-onset run within recovery tolerance
   std::optional<double> max_deviation_after_fault_;
+  std::optional<double> fault_path_fraction_;
 };
 
 }  // namespace shc

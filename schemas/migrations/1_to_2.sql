@@ -8,6 +8,7 @@ ALTER TABLE flight ADD COLUMN t_recover_s REAL;
 ALTER TABLE flight ADD COLUMN max_deviation_after_fault_m REAL;
 ALTER TABLE flight ADD COLUMN t_unsafe_s REAL;
 ALTER TABLE flight ADD COLUMN safety_violation TEXT NOT NULL DEFAULT 'not judged (schema 1)';
+ALTER TABLE flight ADD COLUMN fault_path_fraction REAL CHECK (fault_path_fraction BETWEEN 0 AND 1);
 
 CREATE VIEW v_survival AS
 SELECT campaign_id, arm,

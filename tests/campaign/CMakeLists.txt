@@ -17,3 +17,4 @@ else()
   shc_add_test(campaign_record_fields_test SOURCES record_fields_test.cc
     DEPS shc::campaign SQLite::SQLite3 nlohmann_json::nlohmann_json shc_test_support LABELS unit)
 endif()
+shc_add_test(campaign_safety_spec_test SOURCES safety_spec_test.cc DEPS shc::campaign LABELS unit)

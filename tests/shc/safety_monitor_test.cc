@@ -136,6 +136,18 @@ TEST(SafetyMonitorTest, AttitudeRotorSpeedCollisionAndNonFiniteStatesAreLosses) 
   EXPECT_FALSE(fault_free.max_deviation_after_fault_m.has_value());
 }
 
+TEST(SafetyMonitorTest, TheFaultsPlaceOnThePathIsTheArcLengthFractionAtOnset) {
+  SafetyMonitor m(Hover(), {Vector3d::Zero(), Vector3d(10.0, 0.0, 0.0), Vector3d(10.0, 10.0, 0.0)}, {}, 10.0);
+  // Along the path at 1 m/s: at the first sample at or after 10 s, 10.0 m (+ ≤ one period) of 20 m.
+  Fly(&m, 20.0, [](double t) { return std::min(t, 10.0); });
+  const SafetyVerdict v = m.Verdict(FlightOutcome::kTimeout);
+  ASSERT_TRUE(v.fault_path_fraction.has_value());
+  EXPECT_NEAR(*v.fault_path_fraction, 0.5, 1e-9);
+  SafetyMonitor hover(Hover(), {Vector3d::Zero()}, {}, 10.0);
+  Fly(&hover, 20.0, [](double) { return 0.0; });
+  EXPECT_FALSE(hover.Verdict(FlightOutcome::kTimeout).fault_path_fraction.has_value()) << "no path to be on";
+}
+
 TEST(SafetyMonitorTest, AFlightTheEnvelopeEndedIsNotSurvived) {
   SafetyMonitor m(Hover(), {Vector3d::Zero()}, {}, std::nullopt);
   Fly(&m, 5.0, [](double) { return 0.0; });
