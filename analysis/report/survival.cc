@@ -237,9 +237,12 @@ Block TextOf(std::string text) {
 
 }  // namespace
 
-void LayoutSurvival(const json& report, std::vector<Section>* sections) {
-  Section survival{"survival", "Survival and mission success", {}};
-  Section discordant{"discordant", "Discordant survival pairs", {}};
+namespace {
+
+// Both sections in one pass over report["survival"]; the section functions keep one each.
+void LayoutBoth(const json& report, Section* survival_section, Section* discordant_section) {
+  Section& survival = *survival_section;
+  Section& discordant = *discordant_section;
   survival.blocks.push_back(TextOf(
       "Survived: no loss of control, collision, corridor exit or unrecovered saturation at any time. "
       "Mission: survived and at the goal within tolerance by the deadline. Recovered: back within the "
@@ -248,6 +251,10 @@ void LayoutSurvival(const json& report, std::vector<Section>* sections) {
   discordant.blocks.push_back(TextOf(
       "Flights one arm survived and the other did not (common random numbers: the same seed in both). "
       "Each row's replay commands re-fly it from the database."));
+  if (!report.contains("survival")) {  // ComputeReport alone: BuildReport adds it (AddSurvival)
+    survival.blocks.push_back(TextOf("Not in this report document (no survival member)."));
+    return;
+  }
   const bool several = report.at("survival").size() > 1;
   for (const json& c : report.at("survival")) {
     const std::string prefix = several ? "campaign " + c.at("name").get<std::string>() + ": " : "";
@@ -327,9 +334,18 @@ void LayoutSurvival(const json& report, std::vector<Section>* sections) {
       if (on_path > 0) survival.blocks.push_back(TableOf(along));
     }
   }
-  const auto at = sections->empty() ? sections->end() : sections->begin() + 1;
-  const auto inserted = sections->insert(at, std::move(survival));
-  sections->insert(inserted + 1, std::move(discordant));
+}
+
+}  // namespace
+
+void LayoutSurvival(const json& report, Section* x) {
+  Section discordant;
+  LayoutBoth(report, x, &discordant);
+}
+
+void LayoutDiscordant(const json& report, Section* x) {
+  Section survival;
+  LayoutBoth(report, &survival, x);
 }
 
 }  // namespace shc::report

@@ -31,9 +31,11 @@ inline constexpr int kUnsurvivedOnsetBins = 5;
 /// Reads the survival views of `database_path` and sets (*report)["survival"]. Errors name the file.
 std::vector<Diagnostic> AddSurvival(const std::string& database_path, nlohmann::json* report);
 
-/// The "survival" and "discordant" sections from report["survival"], inserted after the summary
-/// (the first section of `sections`).
-void LayoutSurvival(const nlohmann::json& report, std::vector<Section>* sections);
+/// The "survival" section from report["survival"] (format.cc's kSections, after the summary): per arm
+/// P(survive), P(mission), P(recovered | fault); McNemar on both; the not-survived faults by onset.
+void LayoutSurvival(const nlohmann::json& report, Section* x);
+/// The "discordant" section: per pair of arms the flights one survived and the other did not.
+void LayoutDiscordant(const nlohmann::json& report, Section* x);
 
 /// `shc replay <database> --flight <index> --arm <arm>`.
 std::string ReplayCommand(const std::string& database_path, std::int64_t flight_index, const std::string& arm);

@@ -20,6 +20,7 @@
 #include <tbb/task_group.h>
 
 #include "engine/common/check.h"
+#include "engine/common/tsan.h"
 #include "engine/planning/path.h"
 
 namespace shc::campaign {
@@ -54,10 +55,10 @@ std::string ReadBackMismatch(const FlightSpec& flight, const std::string& sample
   return out;
 }
 
-FlightRecord ErrorRecord(const FlightSpec& flight, Arm arm, const std::string& message) {
+FlightRecord ErrorRecord(const FlightSpec& flight, const ArmDefinition& arm, const std::string& message) {
   FlightRecord r;
   r.flight_index = flight.flight_index;
-  r.arm = ArmName(arm);
+  r.arm = arm.name;
   r.seed = flight.seed;
   if (flight.fault.active()) {
     r.fault_actuator = flight.fault.actuator;
@@ -203,7 +204,7 @@ class TracingSink final : public ResultSink {
 };
 
 bool HasArm(const CampaignSpec& spec, const std::string& arm) {
-  return std::any_of(spec.arms.begin(), spec.arms.end(), [&arm](Arm a) { return arm == ArmName(a); });
+  return std::any_of(spec.arms.begin(), spec.arms.end(), [&arm](const ArmDefinition& a) { return arm == a.name; });
 }
 
 // Queue capacity when traces are kept: a 60 s trace at every = 5 is 600 rows × 26 signals; 64
@@ -246,7 +247,7 @@ bool InSlice(const Slice& slice, std::int64_t flights, std::int64_t flight_index
 }
 
 FlightResult FlySpec(const FlightContext& context, const FlightSpec& flight, const std::string& sampled_json,
-                     Arm arm) {
+                     const ArmDefinition& arm) {
   const auto start = Clock::now();
   FlightResult result;
   const std::string applied_json = AppliedParametersJson(flight);
@@ -326,7 +327,7 @@ DryRunResult DryRun(const Campaign& campaign, std::int64_t max_flights) {
 }
 
 FlightResult FlyTask(const Campaign& campaign, const Design& design, const FlightContext& context,
-                     std::int64_t index, Arm arm, int trace_every) {
+                     std::int64_t index, const ArmDefinition& arm, int trace_every) {
   SampledFlight sampled;
   try {
     sampled = SampleFlight(campaign.spec, design, index);
@@ -475,15 +476,18 @@ Result<RunSummary> RunCampaign(const Campaign& campaign, const FlightContext& co
   // Cancelled on a stop request or a writer failure, so that TBB stops splitting the range too:
   // without it the remaining (up to 2³¹) tasks would each be scheduled only to return at once.
   tbb::task_group_context work;
-  auto body = [&](const tbb::blocked_range<std::int64_t>& range) {
+  tsan::ParallelHandoff handoff;  // what TBB's scheduler orders, made visible to ThreadSanitizer
+  auto body = [&](const tbb::blocked_range<std::int64_t>& tbb_range) {
+    const tsan::ParallelHandoff::Body in_loop(handoff);
+    const tbb::blocked_range<std::int64_t> range = tsan::ReadTbbOwned(tbb_range);
     for (std::int64_t task = range.begin(); task != range.end(); ++task) {
       if (stopped() || writer_failed.load()) {
         work.cancel_group_execution();
         return;
       }
       const std::int64_t index = SliceFlight(options.slice, task / arms);
-      const Arm arm = spec.arms[static_cast<std::size_t>(task % arms)];
-      if (committed.count(FlightKey{index, ArmName(arm)}) != 0) continue;
+      const ArmDefinition& arm = spec.arms[static_cast<std::size_t>(task % arms)];
+      if (committed.count(FlightKey{index, arm.name}) != 0) continue;
       FlightResult result = options.fly_task ? options.fly_task(index, arm, trace_every)
                                              : FlyTask(campaign, design, context, index, arm, trace_every);
       const bool keep_trace = tracing && RetainTrace(spec.traces, result.record);
@@ -497,7 +501,7 @@ Result<RunSummary> RunCampaign(const Campaign& campaign, const FlightContext& co
       {
         std::lock_guard<std::mutex> lock(tally_mutex);
         ++summary.outcomes[outcome];
-        if (error) summary.errors.push_back(FlightKey{index, ArmName(arm)});
+        if (error) summary.errors.push_back(FlightKey{index, arm.name});
         if (keep_trace) ++summary.traces;
       }
       ++done;
@@ -515,8 +519,10 @@ Result<RunSummary> RunCampaign(const Campaign& campaign, const FlightContext& co
       // Grain 1, simple partitioner: a flight costs tens of ms, so scheduling overhead is nil and a
       // stop request is seen after at most one flight per worker.
       if (stopped()) return;  // a signal during the set-up: fly nothing
+      handoff.Start();
       tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, summary.tasks, 1), body, tbb::simple_partitioner(),
                         work);
+      handoff.Finish();
     });
   }
   const Status closed = writer.Close();

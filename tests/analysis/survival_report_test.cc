@@ -152,7 +152,7 @@ TEST_F(SurvivalReportTest, TheLayoutPutsBothSectionsAfterTheSummary) {
   EXPECT_EQ(layout.sections[2].id, "discordant");
   std::set<std::string> ids;
   for (const Section& s : layout.sections) ids.insert(s.id);
-  for (const char* id : kSectionIds) EXPECT_EQ(ids.count(id), 1u) << id;
+  for (const std::string& id : SectionIds()) EXPECT_EQ(ids.count(id), 1u) << id;
 }
 
 }  // namespace
