@@ -15,8 +15,10 @@ endif()
 shc_add_cli_test(cli_world_test SOURCES world_cli_test.cc DEPS nlohmann_json::nlohmann_json SQLite::SQLite3 shc_test_support LABELS cli TIMEOUT 300)
 shc_add_cli_test(cli_input_test SOURCES input_cli_test.cc DEPS SQLite::SQLite3 shc_test_support LABELS cli TIMEOUT 300)
 shc_add_cli_test(cli_fuzz_test SOURCES fuzz_cli_test.cc DEPS shc_test_support LABELS cli TIMEOUT 300)
-# The demo slice's content hash measured at main fe272db (before the flight loop's components).
+# The demo slice's content hash: 6758c6119eb72d2d at main fe272db (before the flight loop's
+# components) and at main 22961e6; bb63c12271f35919 since the safety fields (issue 13), which add
+# hashed columns: all 80 rows equal main 22961e6's in every one of its 35 columns but the wall clock.
 shc_add_cli_test(cli_arms_test SOURCES arms_cli_test.cc DEPS SQLite::SQLite3 shc_test_support LABELS cli TIMEOUT 600)
-target_compile_definitions(cli_arms_test PRIVATE DEMO_LIMIT_40_HASH="6758c6119eb72d2d")
+target_compile_definitions(cli_arms_test PRIVATE DEMO_LIMIT_40_HASH="bb63c12271f35919")
 # campaigns/path.toml under --limit (issue 13): 12 flights x 4 arms of 120 s, lmi, dispersed obstacle.
 shc_add_cli_test(cli_outcomes_test SOURCES outcomes_cli_test.cc DEPS nlohmann_json::nlohmann_json SQLite::SQLite3 shc_test_support LABELS cli TIMEOUT 900)

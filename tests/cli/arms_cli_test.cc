@@ -25,8 +25,8 @@ void WriteFile(const std::string& path, const std::string& text) {
   out << text;
 }
 
-// `shc campaign run campaigns/demo.toml --limit 40` at main fe272db (before the components),
-// 2 threads: `shc campaign hash` of that database.
+// `shc campaign run campaigns/demo.toml --limit 40`, 2 threads: `shc campaign hash` of that
+// database (tests/cli/CMakeLists.txt says where it was measured and why it last moved).
 constexpr const char* kDemoLimit40HashAtFe272db = DEMO_LIMIT_40_HASH;
 
 TEST(ArmsCliTest, DemoSliceHashIsTheOneMeasuredBeforeTheComponents) {
