@@ -231,6 +231,7 @@ bool FlightRun::TakeOff() {
   if (!plan.ok) {
     r_.outcome = FlightOutcome::kInfeasibleSynthesis;
     r_.message = plan.message;
+    safety_.Fill(&r_);  // no sample: not survived, "outcome infeasible_synthesis" at t = 0
     return false;
   }
   legs_ = std::move(plan.legs);
@@ -492,6 +493,17 @@ void FlightRun::Finish(WssrMaxima* wssr_maxima) {
   r_.bias_hat = d.bias_hat;
 }
 
+// A flight that ended with kError before it flew: not survived, the outcome is the broken rule at
+// t = 0 (as SafetyMonitor::Verdict says of a flight without samples).
+void NotFlown(FlightRecord* r) {
+  r->outcome = FlightOutcome::kError;
+  r->survived = false;
+  r->mission_complete = false;
+  r->t_unsafe_s = 0.0;
+  r->safety_violation = std::string("outcome ") + FlightOutcomeName(FlightOutcome::kError);
+  if (r->fault_actuator >= 0) r->recovered = false;
+}
+
 // The record's ground truth: flight, arm, seed and the injected fault.
 void StartRecord(const FlightSpec& spec, const ArmDefinition& arm, FlightRecord* r) {
   r->flight_index = spec.flight_index;
@@ -558,7 +570,7 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, const Arm
   FlightRecord& r = result.record;
   StartRecord(spec, arm, &r);
   if (!context.trim.converged || !context.fdd_model || !context.controllers) {
-    r.outcome = FlightOutcome::kError;
+    NotFlown(&r);
     r.message = "flight context not initialised (hover trim failed)";
     return result;
   }
@@ -570,7 +582,7 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, const Arm
   if (!still) {
     world_trim = model::Trim(result.plant_parameters, 0.0);
     if (!world_trim.converged) {
-      r.outcome = FlightOutcome::kError;
+      NotFlown(&r);
       r.message = "no hover trim in this world (wind and plant parameters): max residual " +
                   std::to_string(world_trim.residual_max);
       return result;

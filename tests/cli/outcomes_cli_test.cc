@@ -1,12 +1,10 @@
 // Outcomes along paths, end to end (issue 13): campaigns/path.toml flies under --limit with every
 // arm, its faults begin all along the path (checked from the records' fault_path_fraction), its
-// obstacles are dispersed, every row is judged by the safety monitor, and every replay command the
+// obstacles are dispersed and every row is judged by the safety monitor; every replay command the
 // report lists for a discordant survival pair re-flies its row bit for bit.
 
 #include <filesystem>
 #include <fstream>
-#include <set>
-#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -63,8 +61,11 @@ TEST_F(PathCampaignTest, FaultsBeginAllAlongThePath) {
   const std::string& db = *db_;
   const std::int64_t faulty = Count(db, "SELECT COUNT(*) FROM flight WHERE arm = 'no_ftc' AND fault_actuator <> -1");
   ASSERT_GE(faulty, kLimit / 2);
-  // Every faulty flight says where on the path its fault began; fault-free flights do not.
-  EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM flight WHERE fault_actuator <> -1 AND fault_path_fraction IS NULL"), 0);
+  // Every faulty flight still flying at onset says where on the path its fault began; fault-free
+  // flights do not.
+  EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM flight WHERE fault_actuator <> -1 AND t_fault_s < flight_time_s "
+                      "AND fault_path_fraction IS NULL"),
+            0);
   EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM flight WHERE fault_actuator = -1 AND fault_path_fraction IS NOT NULL"), 0);
   // Spread: faults in the first and in the last quarter of the path, and in at least three of its
   // four quarters (positions of the no_ftc arm: the aircraft before the fault flies alike in all).
@@ -77,34 +78,52 @@ TEST_F(PathCampaignTest, FaultsBeginAllAlongThePath) {
 
 TEST_F(PathCampaignTest, ObstaclesAreDispersedAndRecorded) {
   // Each flight's parameters list its obstacle; the flights' obstacles differ.
-  EXPECT_EQ(Count(*db_, "SELECT COUNT(*) FROM flight WHERE json_extract(parameters_json, '$.obstacles[0].radius_m') IS NULL"),
+  EXPECT_EQ(Count(*db_, "SELECT COUNT(*) FROM flight WHERE json_extract(parameters_json, '$.applied.obstacles[0].radius_m') IS NULL"),
             0);
-  EXPECT_GE(Count(*db_, "SELECT COUNT(DISTINCT json_extract(parameters_json, '$.obstacles[0].radius_m')) FROM flight"),
+  EXPECT_GE(Count(*db_, "SELECT COUNT(DISTINCT json_extract(parameters_json, '$.applied.obstacles[0].radius_m')) FROM flight"),
             kLimit - 1);
 }
 
-TEST_F(PathCampaignTest, EveryListedReplayCommandReproducesItsRow) {
-  const std::string report = *dir_ + "/report.json";
-  const test::CommandResult r = test::Run(kShc + " report " + *db_ + " --format json -o " + report);
+// Severe hover faults judged with a 1.5 m corridor: shc and no_ftc disagree on a few flights
+// (9 of 300 when this test was written), and every replay command the report lists for them
+// re-flies its row bit for bit (shc replay exits 0 on a match, 1 on a mismatch).
+TEST(OutcomesCliTest, EveryListedReplayCommandReproducesItsRow) {
+  const std::string dir = test::FreshDirectory("outcomes_replay");
+  {
+    std::ofstream spec(dir + "/spec.toml");
+    spec << "[campaign]\nname = \"discordant\"\nseed = 1313\nflights = 300\ndesign = \"lhs\"\n"
+            "arms = [\"shc\", \"no_ftc\"]\nduration_s = 20.0\nmodel = \""
+         << SHC_SOURCE_DIR
+         << "/campaigns/models/xcell60.toml\"\n[fault]\nfault_free_share = 0.0\n"
+            "actuator = { dist = \"choice\", values = [\"left\", \"right\", \"back\", \"tail\"] }\n"
+            "time_s = { dist = \"uniform\", min = 1.0, max = 4.0 }\n"
+            "lambda = { dist = \"uniform\", min = 0.1, max = 0.8 }\n"
+            "[safety]\ncorridor_half_width_m = 1.5\n";
+  }
+  const std::string db = dir + "/out.sqlite";
+  const test::CommandResult run = test::Run(kShc + " campaign run " + dir + "/spec.toml --db " + db + " --threads 2");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const std::string report = dir + "/report.json";
+  const test::CommandResult r = test::Run(kShc + " report " + db + " --format json -o " + report);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::ifstream in(report);
   const nlohmann::json j = nlohmann::json::parse(in);
-  std::set<std::string> commands;
-  std::size_t discordant = 0;
-  for (const nlohmann::json& p : j.at("survival").at(0).at("paired")) {
-    discordant += p.at("discordant_survival_total").get<std::size_t>();
-    for (const nlohmann::json& f : p.at("discordant_survival")) {
-      commands.insert(f.at("replay_first").get<std::string>());
-      commands.insert(f.at("replay_second").get<std::string>());
+  const nlohmann::json& pair = j.at("survival").at(0).at("paired").at(0);
+  const std::int64_t discordant =
+      Count(db, "SELECT COUNT(*) FROM flight a JOIN flight b ON a.flight_index = b.flight_index "
+                "WHERE a.arm = 'shc' AND b.arm = 'no_ftc' AND a.survived <> b.survived");
+  ASSERT_GT(discordant, 0) << "no discordant survival pair: the test would check nothing";
+  EXPECT_EQ(pair.at("discordant_survival_total").get<std::int64_t>(), discordant);
+  ASSERT_EQ(static_cast<std::int64_t>(pair.at("discordant_survival").size()), discordant);
+  for (const nlohmann::json& f : pair.at("discordant_survival")) {
+    for (const char* key : {"replay_first", "replay_second"}) {
+      const std::string c = f.at(key).get<std::string>();
+      ASSERT_EQ(c.rfind("shc replay ", 0), 0u) << c;
+      const test::CommandResult replay = test::Run(kShc + c.substr(3));
+      EXPECT_EQ(replay.exit_code, 0) << c << "\n" << replay.out << replay.err;
     }
   }
-  // A slice with no discordant pair would test nothing: the slice is chosen to have some.
-  ASSERT_GT(discordant, 0u) << "no discordant survival pair in the first " << kLimit << " flights";
-  for (const std::string& c : commands) {
-    ASSERT_EQ(c.rfind("shc replay ", 0), 0u) << c;
-    const test::CommandResult replay = test::Run(kShc + c.substr(3));
-    EXPECT_EQ(replay.exit_code, 0) << c << "\n" << replay.out << replay.err;
-  }
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
