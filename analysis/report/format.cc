@@ -170,8 +170,10 @@ void LayoutSummary(const json& report, Section* x) {
                           report.at("database").at("schema_version").dump() + "), report by " +
                           Str(report.at("generator")) + ". Every proportion is k of n with the "
                           "two-sided 95 % Wilson and Clopper-Pearson intervals; \"not measured\" "
-                          "means n = 0. Safe = reached_goal."));
-  for (const json& c : campaigns) {
+                          "means n = 0. Safe = reached_goal; survive and mission: docs/outcomes.md (section "
+                          "survival has both intervals)."));
+  for (std::size_t ci = 0; ci < campaigns.size(); ++ci) {
+    const json& c = campaigns.at(ci);
     Table id{"Campaign " + Str(c.at("name")), {"field", "value"}, {}};
     for (const char* key : {"name", "spec_hash", "seed_hex", "engine_version", "git_sha", "model_hash",
                             "lnn_hash", "created_at", "planned_flights", "stored_flights", "stored_rows"}) {
@@ -180,13 +182,22 @@ void LayoutSummary(const json& report, Section* x) {
     x->blocks.push_back(TableBlock(id));
     Table headline{Prefix(report, c) + "Headline rates per arm (p [Wilson 95 %])",
                    {"arm", "flights", "faulty", "fault-free", "P(detect)", "P(false alarm)",
-                    "P(isolation)", "P(safe)"},
+                    "P(isolation)", "P(safe)", "P(survive)", "P(mission)"},
                    {}};
+    // report["survival"] (survival.h) has one entry per campaign, in this order; absent when the
+    // document was computed without it (ComputeReport alone).
+    const json* survival_arms = report.contains("survival") ? &report.at("survival").at(ci).at("arms") : nullptr;
     for (const json& a : c.at("arms")) {
+      std::string survive = kNotMeasured, mission = kNotMeasured;
+      for (const json& sa : survival_arms != nullptr ? *survival_arms : json::array()) {
+        if (sa.at("name") != a.at("name")) continue;
+        survive = ShortProportion(sa.at("p_survive"));
+        mission = ShortProportion(sa.at("p_mission"));
+      }
       headline.rows.push_back({Str(a.at("name")), a.at("flights").dump(), a.at("faulty_flights").dump(),
                                a.at("fault_free_flights").dump(), ShortProportion(a.at("p_detect")),
                                ShortProportion(a.at("p_false_alarm")), ShortProportion(a.at("p_isolation")),
-                               ShortProportion(a.at("outcomes").at("reached_goal"))});
+                               ShortProportion(a.at("outcomes").at("reached_goal")), survive, mission});
     }
     x->blocks.push_back(TableBlock(headline));
   }

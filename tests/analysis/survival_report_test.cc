@@ -153,6 +153,24 @@ TEST_F(SurvivalReportTest, TheLayoutPutsBothSectionsAfterTheSummary) {
   std::set<std::string> ids;
   for (const Section& s : layout.sections) ids.insert(s.id);
   for (const std::string& id : SectionIds()) EXPECT_EQ(ids.count(id), 1u) << id;
+  // The summary's headline table carries P(survive) and P(mission) per arm (the last two columns).
+  const Table* headline = nullptr;
+  for (const Block& b : layout.sections[0].blocks) {
+    if (b.kind == Block::Kind::kTable && b.table.caption.find("Headline") != std::string::npos) headline = &b.table;
+  }
+  ASSERT_NE(headline, nullptr);
+  ASSERT_EQ(headline->header.size(), 10u);
+  EXPECT_EQ(headline->header[8], "P(survive)");
+  EXPECT_EQ(headline->header[9], "P(mission)");
+  ASSERT_EQ(headline->rows.size(), kArms.size());
+  for (std::size_t a = 0; a < kArms.size(); ++a) {
+    const json& arm = report_.at("survival").at(0).at("arms").at(a);
+    ASSERT_EQ(headline->rows[a][0], arm.at("name").get<std::string>());
+    EXPECT_EQ(headline->rows[a][8], FormatProbability(arm.at("p_survive").at("p")) + " " +
+                                        FormatInterval(arm.at("p_survive").at("wilson_95")));
+    EXPECT_EQ(headline->rows[a][9], FormatProbability(arm.at("p_mission").at("p")) + " " +
+                                        FormatInterval(arm.at("p_mission").at("wilson_95")));
+  }
 }
 
 }  // namespace
