@@ -87,6 +87,10 @@ inline DispersionRule Numbers(double lo, double hi) { return DispersionRule{{}, 
 
 template <class V>
 void VisitWorldSections(CampaignSpec* s, V* v);
+template <class V>
+void VisitObstaclesSection(CampaignSpec* s, V* v);
+template <class V>
+void VisitSafetySection(CampaignSpec* s, V* v);
 
 /// The format of a campaign spec: every table and key, in reading order.
 template <class V>
@@ -172,44 +176,8 @@ void VisitCampaignSpec(CampaignSpec* s, V* v) {
     v->Number("max_path_deviation_m", &s->max_path_deviation_m, Range::Closed(1e-3, kMaxSceneExtentM),
               {.doc = "largest distance from the path before lost_control [m]"});
   });
-  v->Section("obstacles",
-             {.doc = "the scene's obstacles dispersed: every centre moved by one offset, every radius scaled by one "
-                     "factor (drawn after the world's coordinates)",
-              .resolved_when = &HasObstacleDispersion},
-             [&] {
-               v->Dispersion("center_offset_m", &s->obstacle_offset_m, Numbers(-kMaxInitialOffsetM, kMaxInitialOffsetM),
-                             {.doc = "offset of every obstacle centre, drawn per NED axis [m]"});
-               v->Dispersion("radius_scale", &s->obstacle_radius_scale, Numbers(0.1, 10.0),
-                             {.doc = "factor on every obstacle radius"});
-             });
-  v->Section("safety",
-             {.doc = "what survived, mission_complete and recovered mean (docs/outcomes.md); they judge a flight, "
-                     "they do not end it",
-              .resolved_when = &HasSafetyLimits},
-             [&] {
-               SafetyLimits& l = s->safety;
-               const Range distance{0.0, kMaxSceneExtentM, true};
-               const Range time{0.0, kMaxSafetyTimeS, true};
-               v->OptionalNumber("goal_tolerance_m", &l.goal_tolerance_m, distance,
-                                 {.doc = "mission: within this of the goal [m]; absent: scene.goal_tolerance_m"});
-               v->OptionalNumber("deadline_s", &l.deadline_s, time,
-                                 {.doc = "mission: at the goal (and kept there) by this time [s]; absent: duration_s"});
-               v->OptionalNumber("corridor_half_width_m", &l.corridor_half_width_m, distance,
-                                 {.doc = "survival: largest distance from the path [m]; absent: "
-                                         "envelope.max_path_deviation_m"});
-               v->OptionalNumber("max_attitude_rad", &l.max_attitude_rad, Range{0.0, 3.2, true},
-                                 {.doc = "survival: largest roll or pitch [rad]; absent: envelope.max_attitude_rad"});
-               v->OptionalNumber("min_rotor_speed_fraction", &l.min_rotor_speed_fraction, Range::Closed(0.0, 1.0),
-                                 {.doc = "survival: smallest main-rotor speed / nominal; absent: 0.6"});
-               v->OptionalNumber("saturation_window_s", &l.saturation_window_s, time,
-                                 {.doc = "survival: a clipped run this long lasting to the end is unrecovered [s]; "
-                                         "absent: 2"});
-               v->OptionalNumber("recovery_tolerance_m", &l.recovery_tolerance_m, distance,
-                                 {.doc = "recovery: within this of the reference [m]; absent: the goal tolerance"});
-               v->OptionalNumber("hold_time_s", &l.hold_time_s, Range::Closed(0.0, kMaxSafetyTimeS),
-                                 {.doc = "recovery: kept within tolerance this long to the end [s]; absent: the "
-                                         "saturation window"});
-             });
+  VisitObstaclesSection(s, v);
+  VisitSafetySection(s, v);
   v->Section("controller", {.doc = "how flights are controlled"}, [&] {
     v->Enum("mode", &s->controller_mode, kControllerModeNames,
             {.doc = "lqr: DARE gains (bit-exact replay); lmi: the chapter's anti-windup designs and ISBP references"});
@@ -268,6 +236,55 @@ void VisitWorldSections(CampaignSpec* s, V* v) {
                             {.doc = "noise scale of the group; absent: [noise] scale"});
     }
   });
+}
+
+/// [obstacles]: absent (or the identity), not in the resolved spec: the hash is as before.
+template <class V>
+void VisitObstaclesSection(CampaignSpec* s, V* v) {
+  v->Section("obstacles",
+             {.doc = "the scene's obstacles dispersed: every centre moved by one offset, every radius scaled by one "
+                     "factor (drawn after the world's coordinates)",
+              .resolved_when = &HasObstacleDispersion},
+             [&] {
+               v->Dispersion("center_offset_m", &s->obstacle_offset_m, Numbers(-kMaxInitialOffsetM, kMaxInitialOffsetM),
+                             {.doc = "offset of every obstacle centre, drawn per NED axis [m]"});
+               v->Dispersion("radius_scale", &s->obstacle_radius_scale, Numbers(0.1, 10.0),
+                             {.doc = "factor on every obstacle radius"});
+             });
+}
+
+/// [safety] (docs/outcomes.md): every key optional, absent = the envelope's or the scene's value;
+/// only the keys set are in the resolved spec, and the table only when one is.
+template <class V>
+void VisitSafetySection(CampaignSpec* s, V* v) {
+  v->Section("safety",
+             {.doc = "what survived, mission_complete and recovered mean (docs/outcomes.md); they judge a flight, "
+                     "they do not end it",
+              .resolved_when = &HasSafetyLimits},
+             [&] {
+               SafetyLimits& l = s->safety;
+               const Range distance{0.0, kMaxSceneExtentM, true};
+               const Range time{0.0, kMaxSafetyTimeS, true};
+               v->OptionalNumber("goal_tolerance_m", &l.goal_tolerance_m, distance,
+                                 {.doc = "mission: within this of the goal [m]; absent: scene.goal_tolerance_m"});
+               v->OptionalNumber("deadline_s", &l.deadline_s, time,
+                                 {.doc = "mission: at the goal (and kept there) by this time [s]; absent: duration_s"});
+               v->OptionalNumber("corridor_half_width_m", &l.corridor_half_width_m, distance,
+                                 {.doc = "survival: largest distance from the path [m]; absent: "
+                                         "envelope.max_path_deviation_m"});
+               v->OptionalNumber("max_attitude_rad", &l.max_attitude_rad, Range{0.0, 3.2, true},
+                                 {.doc = "survival: largest roll or pitch [rad]; absent: envelope.max_attitude_rad"});
+               v->OptionalNumber("min_rotor_speed_fraction", &l.min_rotor_speed_fraction, Range::Closed(0.0, 1.0),
+                                 {.doc = "survival: smallest main-rotor speed / nominal; absent: 0.6"});
+               v->OptionalNumber("saturation_window_s", &l.saturation_window_s, time,
+                                 {.doc = "survival: a clipped run this long lasting to the end is unrecovered [s]; "
+                                         "absent: 2"});
+               v->OptionalNumber("recovery_tolerance_m", &l.recovery_tolerance_m, distance,
+                                 {.doc = "recovery: within this of the reference [m]; absent: the goal tolerance"});
+               v->OptionalNumber("hold_time_s", &l.hold_time_s, Range::Closed(0.0, kMaxSafetyTimeS),
+                                 {.doc = "recovery: kept within tolerance this long to the end [s]; absent: the "
+                                         "saturation window"});
+             });
 }
 
 /// Reads the tables of a parsed spec into `spec` through VisitCampaignSpec; `base_directory`
