@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// The survival sections of the report (docs/REPORT.md §survival, docs/outcomes.md): per campaign
+/// The survival sections of the report (docs/REPORT.md, docs/outcomes.md): per campaign
 /// and arm P(survive) and P(mission) (and P(recovered) of the faulty flights) with Wilson and
 /// Clopper–Pearson intervals; per pair of arms the paired tables of survival and of mission
 /// success with the exact McNemar test, and the discordant survival pairs (flights one arm survived

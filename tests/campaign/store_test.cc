@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "engine/campaign/flight_row.h"
+#include "engine/common/schema_version.h"
 #include "tests/campaign/store_test_support.h"
 #include "tests/support/run_command.h"
 
@@ -87,8 +88,13 @@ TEST(StoreSchemaTest, RefusesNewerUnknownAndForeignDatabases) {
     std::string message;
   };
   const std::vector<Case> cases = {
-      {"newer", [](const std::string& p) { WriteDatabase(p, {MakeRecord(1)}, 1); RawExec(p, "PRAGMA user_version = 2"); },
-       "schema version 2 is newer than this shc reads (1)"},
+      {"newer",
+       [](const std::string& p) {
+         WriteDatabase(p, {MakeRecord(1)}, 1);
+         RawExec(p, "PRAGMA user_version = " + std::to_string(kResultsSchemaVersion + 1));
+       },
+       "schema version " + std::to_string(kResultsSchemaVersion + 1) + " is newer than this shc reads (" +
+           std::to_string(kResultsSchemaVersion) + ")"},
       {"unknown_zero", [](const std::string& p) { WriteDatabase(p, {}, 1); RawExec(p, "PRAGMA user_version = 0"); },
        "unknown schema version 0"},
       {"unknown_negative", [](const std::string& p) { WriteDatabase(p, {}, 1); RawExec(p, "PRAGMA user_version = -3"); },
@@ -302,7 +308,7 @@ TEST(ContentHashTest, SensitiveToEveryResultField) {
     EXPECT_NE(h, base) << columns[k].name;
     seen.insert(h);
   }
-  EXPECT_EQ(hashed, 32u) << "the 32 hashed columns of schema version 1";
+  EXPECT_EQ(hashed, 40u) << "the 32 hashed columns of schema version 1 and the 8 safety columns of version 2";
   EXPECT_EQ(seen.size(), hashed + 1) << "every change gives its own hash";
 
   // NULL is not 0, and a missing row is not an empty one.

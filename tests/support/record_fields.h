@@ -76,6 +76,9 @@ struct FillEvery {
     T value{};
     Set(&value, name, info);
     if constexpr (std::is_same_v<T, double>) value = -value * 1e-7;  // negative and tiny
+    if constexpr (std::is_same_v<T, double>) {
+      if (std::string(name) == "fault_path_fraction") value = 1.0 / (3.0 + k);  // CHECK: in [0, 1]
+    }
     *v = value;
   }
   template <class T>
