@@ -30,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/campaign/adaptive_spec.h"
 #include "engine/campaign/design.h"
 #include "engine/campaign/dispersion.h"
 #include "engine/common/names.h"
@@ -157,6 +158,8 @@ struct CampaignSpec {
   /// Diagnoser configuration with the [fdd] overrides applied: on DiagnoserOptions{} after
   /// LoadCampaignSpec, on the model's fdd::DefaultDiagnoserOptions after LoadCampaign.
   fdd::DiagnoserOptions fdd_options;
+  /// [stopping], [search]: how the campaign is flown or searched (adaptive_spec.h); not hashed.
+  AdaptiveSpec adaptive;
 };
 
 /// Reads and validates a spec file. Paths (model, lnn_weights) are resolved against the spec's
@@ -190,6 +193,8 @@ struct SpecKey {
   bool required = false;
   /// A key that stands for a family ("plant.<section>.<parameter>"): its members.
   std::vector<std::string> members;
+  /// false: a key of [stopping] or [search], not in the resolved spec (how a campaign is flown).
+  bool resolved = true;
 };
 /// Every table and key of the format, in the field list's order.
 std::vector<SpecKey> CampaignSpecKeys();

@@ -430,6 +430,40 @@ class TomlVisitor {
     r()->Number(name, &v, range, false);
     if (r()->errors()->size() == before) *value = v;
   }
+  void Names(const char* name, std::vector<std::string>* values, const KeyInfo& info) {
+    const toml::node* node = r()->Get(name, info.required);
+    if (node == nullptr) return;
+    const toml::array* arr = node->as_array();
+    std::vector<std::string> out;
+    bool ok = arr != nullptr && !arr->empty();
+    for (std::size_t k = 0; ok && k < arr->size(); ++k) {
+      const auto* e = (*arr)[k].as_string();
+      ok = e != nullptr && !e->get().empty();
+      if (ok) out.push_back(e->get());
+    }
+    if (!ok) {
+      r()->Error(node, name, "must be a non-empty array of names");
+    } else {
+      *values = std::move(out);
+    }
+  }
+  void NumberList(const char* name, std::vector<double>* values, Range range, const KeyInfo& info) {
+    const toml::node* node = r()->Get(name, info.required);
+    if (node == nullptr) return;
+    const toml::array* arr = node->as_array();
+    std::vector<double> out;
+    bool ok = arr != nullptr && !arr->empty();
+    for (std::size_t k = 0; ok && k < arr->size(); ++k) {
+      const std::optional<double> x = io::TomlNumber((*arr)[k]);
+      ok = x && InRange(range, *x);
+      if (ok) out.push_back(*x);
+    }
+    if (!ok) {
+      r()->Error(node, name, "must be a non-empty array of numbers " + DescribeRange(range));
+    } else {
+      *values = std::move(out);
+    }
+  }
   void OptionalDispersion(const char* name, std::optional<campaign::Dispersion>* d, const DispersionRule& rule,
                           const KeyInfo&) {
     if (r()->Get(name) == nullptr) return;
@@ -566,7 +600,7 @@ class JsonVisitor {
 
   template <class Body>
   void Section(const char* name, const SectionInfo& info, Body body) {
-    if (info.world && !has_world_) return;
+    if ((info.world && !has_world_) || info.adaptive) return;
     if (info.resolved_when != nullptr && !info.resolved_when(spec_)) return;
     stack_.push_back(Json::object());
     body();
@@ -589,6 +623,8 @@ class JsonVisitor {
   void Dispersion(const char* name, const campaign::Dispersion* d, const DispersionRule&, const KeyInfo&) {
     Set(name, DispersionJson(*d));
   }
+  void Names(const char* name, const std::vector<std::string>* values, const KeyInfo&) { Set(name, *values); }
+  void NumberList(const char* name, const std::vector<double>* values, Range, const KeyInfo&) { Set(name, *values); }
   void OptionalDispersion(const char* name, const std::optional<campaign::Dispersion>* d, const DispersionRule&,
                           const KeyInfo&) {
     Set(name, *d ? DispersionJson(**d) : Json());
@@ -645,10 +681,14 @@ class KeyVisitor {
   template <class Body>
   void Section(const char* name, const SectionInfo& info, Body body) {
     Add(name, "table", "", "", KeyInfo{info.doc, info.required});
+    keys_.back().resolved = !info.adaptive;
     const std::string outer = prefix_;
+    const bool outer_resolved = resolved_;
     prefix_ += std::string(name) + ".";
+    resolved_ = !info.adaptive;
     body();
     prefix_ = outer;
+    resolved_ = outer_resolved;
   }
   void Number(const char* name, const double* value, Range range, const KeyInfo& info) {
     Add(name, "number", DescribeRange(range), Json(*value).dump(), info);
@@ -669,6 +709,12 @@ class KeyVisitor {
   }
   void Dispersion(const char* name, const campaign::Dispersion* d, const DispersionRule& rule, const KeyInfo& info) {
     Add(name, "dispersion", RuleText(rule), DispersionText(*d), info);
+  }
+  void Names(const char* name, const std::vector<std::string>* values, const KeyInfo& info) {
+    Add(name, "names", "non-empty", Json(*values).dump(), info);
+  }
+  void NumberList(const char* name, const std::vector<double>* values, Range range, const KeyInfo& info) {
+    Add(name, "numbers", "non-empty, each " + DescribeRange(range), Json(*values).dump(), info);
   }
   void OptionalDispersion(const char* name, const std::optional<campaign::Dispersion>*, const DispersionRule& rule,
                           const KeyInfo& info) {
@@ -729,6 +775,7 @@ class KeyVisitor {
     k.default_value = info.required ? "" : std::move(default_value);
     k.doc = info.doc;
     k.required = info.required;
+    k.resolved = resolved_;
     keys_.push_back(std::move(k));
   }
   static std::string RuleText(const DispersionRule& rule) {
@@ -743,6 +790,7 @@ class KeyVisitor {
   }
 
   std::string prefix_;
+  bool resolved_ = true;
   std::vector<SpecKey> keys_;
 };
 

@@ -75,6 +75,9 @@ struct SectionInfo {
   /// Not null: the table is in the resolved JSON (and the spec hash) only when this says so, so a
   /// spec without the table keeps the hash it had before the table existed ([safety], [obstacles]).
   bool (*resolved_when)(const CampaignSpec&) = nullptr;
+  /// [stopping], [search]: how a campaign is flown, not what a flight is; not in the resolved
+  /// spec (nor its hash).
+  bool adaptive = false;
 };
 
 /// What a dispersed parameter may take: names from `allowed`, or numbers inside `range`.
@@ -91,6 +94,8 @@ template <class V>
 void VisitObstaclesSection(CampaignSpec* s, V* v);
 template <class V>
 void VisitSafetySection(CampaignSpec* s, V* v);
+template <class V>
+void VisitAdaptiveSections(CampaignSpec* s, V* v);
 
 /// The format of a campaign spec: every table and key, in reading order.
 template <class V>
@@ -192,6 +197,7 @@ void VisitCampaignSpec(CampaignSpec* s, V* v) {
   v->ArmTables("arms", &s->arms,
                {.doc = "user arms: [arms.NAME] with diagnosis, reconfiguration and planning, each a component name "
                        "or { name = ..., parameters } (docs/components.md)"});
+  VisitAdaptiveSections(s, v);  // after the arms: their rules name them
   // Tables kept in files of their own go here, one line each: a `Visit…(s, v)` template of their
   // keys. A table whose keys are names (like [plant]'s model parameters) is one visitor method of
   // its own, as Plant is, implemented by the three visitors of spec_fields.cc.
@@ -284,6 +290,57 @@ void VisitSafetySection(CampaignSpec* s, V* v) {
                v->OptionalNumber("hold_time_s", &l.hold_time_s, Range::Closed(0.0, kMaxSafetyTimeS),
                                  {.doc = "recovery: kept within tolerance this long to the end [s]; absent: the "
                                          "saturation window"});
+             });
+}
+
+/// [stopping], [search] (docs/adaptive.md; adaptive_spec.h): how a campaign is flown or searched.
+template <class V>
+void VisitAdaptiveSections(CampaignSpec* s, V* v) {
+  v->Section("stopping", {.doc = "sequential stopping of campaign run (docs/adaptive.md §1)", .adaptive = true}, [&] {
+    StoppingSpec& t = s->adaptive.stopping;
+    v->String("rule", &s->adaptive.stopping_rule_text,
+              {.doc = "BOUND(P(EVENT)[, arm=ARM]) OP NUMBER, e.g. \"halfwidth(P(survive), arm=shc) <= 0.01\"; "
+                      "--until replaces it",
+               .required = true});
+    v->Integer("batch_flights", &t.batch_flights, 1, 1000000, {.doc = "flights between checks of the rule"});
+    v->Number("confidence", &t.confidence, Range::Closed(0.5, 0.9999),
+              {.doc = "level of the beta-mixture confidence sequence the rule reads"});
+    v->Rule([s](io::StrictTomlReader* r) { CheckStoppingTable(r, s); });
+  });
+  v->Section("search", {.doc = "worst-case or boundary search: shc campaign search (docs/adaptive.md §2)",
+                        .adaptive = true},
+             [&] {
+               SearchSpec& t = s->adaptive.search;
+               v->Enum("mode", &t.mode, kSearchModeNames, {.doc = "what the search looks for", .required = true});
+               v->String("objective", &t.objective,
+                         {.doc = "worst_case: the numeric flight-record field optimised",
+                          .rule = "a numeric record field; required for worst_case"});
+               v->Enum("sense", &t.maximise, kSenseNames, {.doc = "worst_case: maximise or minimise the objective"});
+               v->String("arm", &t.arm, {.doc = "worst_case: the arm flown; absent: the campaign's first arm",
+                                         .rule = "one of campaign.arms"});
+               v->String("versus", &t.versus,
+                         {.doc = "worst_case: a second arm; the objective is then f(arm) - f(versus) on the same seeds",
+                          .rule = "one of campaign.arms, not arm"});
+               v->Names("coordinates", &t.coordinates,
+                        {.doc = "worst_case: the searched coordinates; absent: every one the spec disperses",
+                         .rule = "among fault.lambda, fault.time_s, fault.bias, each dispersed over a bounded support"});
+               v->Names("actuators", &t.actuator_names,
+                        {.doc = "strata, searched one at a time; absent: every value of fault.actuator",
+                         .rule = "among the values of fault.actuator"});
+               v->Integer("seeds", &t.seeds, 1, 1000, {.doc = "noise seeds per point (objective averaged, boundary band)"});
+               v->Integer("evaluations", &t.evaluations, 10, 100000, {.doc = "worst_case: objective calls in all"});
+               v->Number("global_share", &t.global_share, Range::Closed(0.05, 0.95),
+                         {.doc = "worst_case: share of the evaluations for DIRECT-L (the rest: local refinement)"});
+               v->Number("x_tolerance", &t.x_tolerance, Range::Closed(1e-15, 0.1),
+                         {.doc = "worst_case: the local stage stops when a step moves x by less (relative to the box)"});
+               v->NumberList("onsets_s", &t.onsets_s, Range::Closed(0.0, kMaxDurationS),
+                             {.doc = "boundary: fault onsets at which λ* is bisected [s]",
+                              .rule = "non-empty, each in [0, duration_s); required for boundary"});
+               v->Number("lambda_tolerance", &t.lambda_tolerance, Range::Closed(1e-6, 0.5),
+                         {.doc = "boundary: width of the final λ bracket"});
+               v->Names("arms", &t.arms, {.doc = "boundary: the arms; absent: the campaign's arms",
+                                          .rule = "among campaign.arms"});
+               v->Rule([s](io::StrictTomlReader* r) { CheckSearchTable(r, s); });
              });
 }
 

@@ -109,5 +109,6 @@ void RegisterCampaignCheckCommand(CLI::App& app);   // campaign check
 void RegisterCampaignRunCommand(CLI::App& app);     // campaign run (threads or MPI)
 void RegisterFlyCommand(CLI::App& app);             // fly
 void RegisterReplayCommand(CLI::App& app);          // replay
+void RegisterSearchCommands(CLI::App& app);         // campaign search (after RegisterCampaignRunCommand)
 
 }  // namespace shc::cli

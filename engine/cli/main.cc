@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   RegisterCampaignRunCommand(app);
   RegisterFlyCommand(app);
   RegisterReplayCommand(app);
+  RegisterSearchCommands(app);
   RegisterSynthCommands(app);
   RegisterFddCommands(app);
 

@@ -96,7 +96,8 @@ TEST(SpecFieldsTest, TheResolvedSpecHasEveryKeyOfTheFieldList) {
   std::set<std::string> list_keys;
   for (const SpecKey& k : CampaignSpecKeys()) {
     // [arms] is resolved only when it defines an arm (a spec of shipped arms keeps its hash).
-    if (k.members.empty() && k.key != "arms") list_keys.insert(k.key);
+    // [stopping] and [search] say how a campaign is flown, not what a flight is: not resolved.
+    if (k.members.empty() && k.key != "arms" && k.resolved) list_keys.insert(k.key);
   }
   EXPECT_EQ(Difference(list_keys, json_keys), "") << "keys the resolved spec leaves out";
   EXPECT_EQ(Difference(json_keys, list_keys), "") << "resolved values no key of the list names";

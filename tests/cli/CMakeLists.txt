@@ -22,3 +22,5 @@ shc_add_cli_test(cli_arms_test SOURCES arms_cli_test.cc DEPS SQLite::SQLite3 shc
 target_compile_definitions(cli_arms_test PRIVATE DEMO_LIMIT_40_HASH="bb63c12271f35919")
 # campaigns/path.toml under --limit (issue 13): 12 flights x 4 arms of 120 s, lmi, dispersed obstacle.
 shc_add_cli_test(cli_outcomes_test SOURCES outcomes_cli_test.cc DEPS nlohmann_json::nlohmann_json SQLite::SQLite3 shc_test_support LABELS cli TIMEOUT 900)
+# campaign run --until / [stopping], campaign search (docs/adaptive.md)
+shc_add_cli_test(cli_adaptive_test SOURCES adaptive_cli_test.cc DEPS SQLite::SQLite3 nlohmann_json::nlohmann_json shc_test_support LABELS cli TIMEOUT 600)
