@@ -147,6 +147,13 @@ Json WorldJson(const World& w, double noise) {
   return j;
 }
 
+// The flight's obstacles [{center, radius_m}] (a spec with [obstacles]: they were sampled).
+Json ObstaclesJson(const std::vector<SphereObstacle>& obstacles) {
+  Json j = Json::array();
+  for (const SphereObstacle& o : obstacles) j.push_back(Json{{"center", Vector3Json(o.center)}, {"radius_m", o.radius_m}});
+  return j;
+}
+
 // Keys of the parameters a flight applies; the same function serves sampled and applied values.
 Json ParametersJson(const FlightSpec& f) {
   const model::ActuatorFault& fault = f.fault;
@@ -168,6 +175,7 @@ Json ParametersJson(const FlightSpec& f) {
   j["hard_over_position"] =
       active && fault.kind == model::FaultKind::kHardOver ? Json(fault.hard_over_position) : Json();
   if (!f.world.IsStill()) j["world"] = WorldJson(f.world, f.sensor_noise_scale);
+  if (f.obstacles_dispersed) j["obstacles"] = ObstaclesJson(f.scene.obstacles);
   return j;
 }
 
@@ -286,6 +294,8 @@ DesignDims DimsOf(const CampaignSpec& spec) {
   count(spec.noise_scale);
   count(spec.position_offset_m, 3);
   CountWorldDims(spec, count);
+  count(spec.obstacle_offset_m, 3);  // after the world: specs without [obstacles] sample as before
+  count(spec.obstacle_radius_scale);
   return dims;
 }
 
@@ -323,6 +333,9 @@ SampledFlight SampleFlight(const CampaignSpec& spec, const Design& design, std::
   Vector3d offset;
   for (int axis = 0; axis < 3; ++axis) offset(axis) = cursor.DrawNumber(spec.position_offset_m);
   const World world = DrawWorld(spec, &cursor);
+  Vector3d obstacle_offset;
+  for (int axis = 0; axis < 3; ++axis) obstacle_offset(axis) = cursor.DrawNumber(spec.obstacle_offset_m);
+  const double radius_scale = cursor.DrawNumber(spec.obstacle_radius_scale);
 
   SampledFlight out;
   FlightSpec& fs = out.flight;
@@ -330,6 +343,7 @@ SampledFlight SampleFlight(const CampaignSpec& spec, const Design& design, std::
   fs.seed = FlightSeed(spec.seed, index);
   fs.duration_s = spec.duration_s;
   fs.scene = spec.scene;
+  for (SphereObstacle& o : fs.scene.obstacles) o = SphereObstacle{o.center + obstacle_offset, o.radius_m * radius_scale};
   fs.sensor_noise_scale = noise;
   fs.initial_position_offset_m = offset;
   fs.world = world;
@@ -338,6 +352,8 @@ SampledFlight SampleFlight(const CampaignSpec& spec, const Design& design, std::
   fs.lambda_grid = spec.fdd.lambda_grid;
   fs.max_attitude_rad = spec.max_attitude_rad;
   fs.max_path_deviation_m = spec.max_path_deviation_m;
+  fs.safety = spec.safety;
+  fs.obstacles_dispersed = HasObstacleDispersion(spec);
   fs.trace_every = 0;
   if (!fault_free) {
     // The spec's rules admit only these names ([fault] in spec_fields.h), so both lookups succeed.
@@ -376,6 +392,11 @@ SampledFlight SampleFlight(const CampaignSpec& spec, const Design& design, std::
   s["ramp_s"] = !fault_free && kind == "incipient" ? Json(ramp) : Json();
   s["hard_over_position"] = !fault_free && kind == "hard_over" ? Json(hard_over) : Json();
   if (!world.IsStill()) s["world"] = WorldJson(world, noise);
+  if (fs.obstacles_dispersed) {
+    std::vector<SphereObstacle> moved = spec.scene.obstacles;  // from the draws, as the rest of s
+    for (SphereObstacle& o : moved) o = SphereObstacle{o.center + obstacle_offset, o.radius_m * radius_scale};
+    s["obstacles"] = ObstaclesJson(moved);
+  }
   out.sampled_json = s.dump();
   return out;
 }
@@ -385,6 +406,22 @@ FlightSpec FlightSpecFor(const CampaignSpec& spec, const Design& design, std::in
 }
 
 std::string AppliedParametersJson(const FlightSpec& flight) { return ParametersJson(flight).dump(); }
+
+bool HasObstacleDispersion(const CampaignSpec& s) {
+  const auto* offset = std::get_if<Constant>(&s.obstacle_offset_m);
+  const auto* scale = std::get_if<Constant>(&s.obstacle_radius_scale);
+  return offset == nullptr || scale == nullptr || offset->value != 0.0 || scale->value != 1.0;
+}
+
+bool HasSafetyLimits(const CampaignSpec& s) {
+  const SafetyLimits& l = s.safety;
+  for (const std::optional<double>* v : {&l.goal_tolerance_m, &l.deadline_s, &l.corridor_half_width_m,
+                                         &l.max_attitude_rad, &l.min_rotor_speed_fraction, &l.saturation_window_s,
+                                         &l.recovery_tolerance_m, &l.hold_time_s}) {
+    if (v->has_value()) return true;
+  }
+  return false;
+}
 
 }  // namespace shc::campaign
 

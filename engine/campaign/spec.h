@@ -15,7 +15,7 @@
 /// bias, incipient ramp, sensor-noise scale, initial offset north, east, down — each only when
 /// it is dispersed (Uniform, Normal, TruncatedNormal). Constants consume no coordinate.
 /// The world's coordinates come after all of these, so a spec without world sections samples
-/// exactly as before: [environment] wind speed, wind direction, vertical wind, W20, altitude;
+/// exactly as before (and the [obstacles] offset north, east, down and radius scale after the world's): [environment] wind speed, wind direction, vertical wind, W20, altitude;
 /// [plant] in the model's Visit order; [sensors] bias per group (position, velocity, attitude,
 /// rate; three axes each) and then noise scale per group. (A Choice among these is a stratified
 /// factor, counted after the fault factors in the same order.)
@@ -139,8 +139,13 @@ struct CampaignSpec {
   FddSpec fdd;
   Dispersion noise_scale = Constant{1.0};        ///< multiplies every sensor σ, ≥ 0
   Dispersion position_offset_m = Constant{0.0};  ///< initial offset per NED axis [m], |x| ≤ 10
+  /// [obstacles]: every obstacle's centre moved by one offset per NED axis [m] (|x| ≤ 10) and its
+  /// radius multiplied by one factor (in [0.1, 10]); drawn after the world's coordinates.
+  Dispersion obstacle_offset_m = Constant{0.0};
+  Dispersion obstacle_radius_scale = Constant{1.0};
   double max_attitude_rad = 1.0;                 ///< lost_control envelope
   double max_path_deviation_m = 15.0;
+  SafetyLimits safety;                           ///< [safety] (shc/safety_limits.h); absent keys: the envelope's
   TraceSpec traces;
   // ---- the world (new sections; absent = the still world) ----
   bool has_world = false;                  ///< any of [environment], [plant], [sensors] present
@@ -170,6 +175,12 @@ Result<CampaignSpec> ParseCampaignSpec(const std::string& text, const std::strin
 std::string ResolvedSpecJson(const CampaignSpec& spec, int indent = -1);
 /// FNV-1a 64 of ResolvedSpecJson(spec) (16 hex digits).
 std::string SpecHash(const CampaignSpec& spec);
+
+/// [obstacles] with anything but the identity (offset 0, scale 1): the flights' obstacles are
+/// sampled, the records list them, and the table is in the resolved spec (else its hash is as before).
+bool HasObstacleDispersion(const CampaignSpec& spec);
+/// Any [safety] key set: the table is in the resolved spec (else its hash is as before).
+bool HasSafetyLimits(const CampaignSpec& spec);
 
 /// One key of the spec format, from the field list (spec_fields.h): what docs/campaign-format.md
 /// documents and schemas/campaign.schema.json describes.

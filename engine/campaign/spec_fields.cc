@@ -423,6 +423,13 @@ class TomlVisitor {
   void Dispersion(const char* name, campaign::Dispersion* d, const DispersionRule& rule, const KeyInfo&) {
     ReadDispersion(r(), name, d, rule);
   }
+  void OptionalNumber(const char* name, std::optional<double>* value, Range range, const KeyInfo&) {
+    if (r()->Get(name) == nullptr) return;
+    double v = 0.0;
+    const std::size_t before = r()->errors()->size();
+    r()->Number(name, &v, range, false);
+    if (r()->errors()->size() == before) *value = v;
+  }
   void Names(const char* name, std::vector<std::string>* values, const KeyInfo& info) {
     const toml::node* node = r()->Get(name, info.required);
     if (node == nullptr) return;
@@ -587,11 +594,14 @@ void TomlVisitor::SensorBias(const char* name, campaign::Dispersion* bias, std::
 // the spec has a world, so a still-air spec keeps the hash it had before they existed.
 class JsonVisitor {
  public:
-  explicit JsonVisitor(const CampaignSpec& spec) : has_world_(spec.has_world) { stack_.push_back(Json::object()); }
+  explicit JsonVisitor(const CampaignSpec& spec) : spec_(spec), has_world_(spec.has_world) {
+    stack_.push_back(Json::object());
+  }
 
   template <class Body>
   void Section(const char* name, const SectionInfo& info, Body body) {
     if ((info.world && !has_world_) || info.adaptive) return;
+    if (info.resolved_when != nullptr && !info.resolved_when(spec_)) return;
     stack_.push_back(Json::object());
     body();
     Json table = std::move(stack_.back());
@@ -599,6 +609,10 @@ class JsonVisitor {
     stack_.back()[name] = std::move(table);
   }
   void Number(const char* name, const double* value, Range, const KeyInfo&) { Set(name, *value); }
+  // Only the keys set: absent ones take another key's value (the resolved spec says which by not listing them).
+  void OptionalNumber(const char* name, const std::optional<double>* value, Range, const KeyInfo&) {
+    if (*value) Set(name, **value);
+  }
   template <class I>
   void Integer(const char* name, const I* value, long long, long long, const KeyInfo&) { Set(name, *value); }
   void String(const char* name, const std::string* value, const KeyInfo&) { Set(name, *value); }
@@ -655,6 +669,7 @@ class JsonVisitor {
  private:
   void Set(const char* name, Json value) { stack_.back()[name] = std::move(value); }
 
+  const CampaignSpec& spec_;
   bool has_world_;
   std::vector<Json> stack_;
 };
@@ -677,6 +692,9 @@ class KeyVisitor {
   }
   void Number(const char* name, const double* value, Range range, const KeyInfo& info) {
     Add(name, "number", DescribeRange(range), Json(*value).dump(), info);
+  }
+  void OptionalNumber(const char* name, const std::optional<double>*, Range range, const KeyInfo& info) {
+    Add(name, "number", DescribeRange(range), "", info);
   }
   template <class I>
   void Integer(const char* name, const I* value, long long min, long long max, const KeyInfo& info) {

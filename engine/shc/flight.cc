@@ -17,6 +17,7 @@
 #include "engine/planning/path.h"
 #include "engine/shc/components.h"
 #include "engine/shc/legs.h"
+#include "engine/shc/safety_monitor.h"
 
 namespace shc {
 namespace {
@@ -154,7 +155,8 @@ class FlightRun {
         u_trim_(context.fdd_model->trim_input()),
         max_slew_(MaxSlew(context.params.actuators, ts_)),
         goal_(spec.scene.path.back()),
-        switch_radius_(0.5 * spec.scene.reference_spacing_m) {
+        switch_radius_(0.5 * spec.scene.reference_spacing_m),
+        safety_(spec, context.params.main_rotor.nominal_speed_rad_s) {
     plant_.SetFault(spec.fault);
     const ComponentRegistry& registry = context.components ? *context.components : ShippedComponents();
     diagnosis_ = registry.diagnosis.Make(arm.diagnosis, DiagnosisSetup{context, spec, start_});
@@ -219,6 +221,7 @@ class FlightRun {
   double min_clearance_ = std::numeric_limits<double>::infinity();
   double max_tracking_ = 0.0;
   FlightOutcome outcome_ = FlightOutcome::kTimeout;
+  SafetyMonitor safety_;  // survived, mission_complete, recovered (safety_monitor.h)
 };
 
 // The take-off plan (ISBP through the library, or fixed legs with the provider's design), its
@@ -228,6 +231,7 @@ bool FlightRun::TakeOff() {
   if (!plan.ok) {
     r_.outcome = FlightOutcome::kInfeasibleSynthesis;
     r_.message = plan.message;
+    safety_.Fill(&r_);  // no sample: not survived, "outcome infeasible_synthesis" at t = 0
     return false;
   }
   legs_ = std::move(plan.legs);
@@ -433,6 +437,7 @@ void FlightRun::RecordPeriod(const PeriodSample& s) {
   } else {
     saturated_run_s_ = 0.0;
   }
+  safety_.Step(s.t + ts_, plant_.state(), legs_[leg_].centre, any_clipped);  // the state after this period's step
   if (spec_.trace_every <= 0 || s.k % spec_.trace_every != 0) return;
   TraceRow row;
   row.t = s.t;
@@ -466,6 +471,7 @@ void FlightRun::Finish(WssrMaxima* wssr_maxima) {
     }
   }
   r_.outcome = outcome_;
+  safety_.Fill(&r_);
 
   const DiagnosisSummary d = diagnosis_->Summary();
   r_.t_alarm = Opt(d.t_alarm);
@@ -485,6 +491,17 @@ void FlightRun::Finish(WssrMaxima* wssr_maxima) {
   r_.isolated_actuator = d.isolated;
   r_.lambda_hat = d.lambda_hat;
   r_.bias_hat = d.bias_hat;
+}
+
+// A flight that ended with kError before it flew: not survived, the outcome is the broken rule at
+// t = 0 (as SafetyMonitor::Verdict says of a flight without samples).
+void NotFlown(FlightRecord* r) {
+  r->outcome = FlightOutcome::kError;
+  r->survived = false;
+  r->mission_complete = false;
+  r->t_unsafe_s = 0.0;
+  r->safety_violation = std::string("outcome ") + FlightOutcomeName(FlightOutcome::kError);
+  if (r->fault_actuator >= 0) r->recovered = false;
 }
 
 // The record's ground truth: flight, arm, seed and the injected fault.
@@ -553,7 +570,7 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, const Arm
   FlightRecord& r = result.record;
   StartRecord(spec, arm, &r);
   if (!context.trim.converged || !context.fdd_model || !context.controllers) {
-    r.outcome = FlightOutcome::kError;
+    NotFlown(&r);
     r.message = "flight context not initialised (hover trim failed)";
     return result;
   }
@@ -565,7 +582,7 @@ FlightResult Fly(const FlightContext& context, const FlightSpec& spec, const Arm
   if (!still) {
     world_trim = model::Trim(result.plant_parameters, 0.0);
     if (!world_trim.converged) {
-      r.outcome = FlightOutcome::kError;
+      NotFlown(&r);
       r.message = "no hover trim in this world (wind and plant parameters): max residual " +
                   std::to_string(world_trim.residual_max);
       return result;

@@ -75,7 +75,15 @@ TEST(SpecFieldsTest, TheSchemaDescribesExactlyTheKeysOfTheFieldList) {
 // The resolved JSON (what the spec hash covers) has a value for every key of the list: tables as
 // objects, keys as their members ([plant] holds the dispersed parameters, not the family).
 TEST(SpecFieldsTest, TheResolvedSpecHasEveryKeyOfTheFieldList) {
-  const Result<CampaignSpec> spec = LoadCampaignSpec(std::string(SHC_SOURCE_DIR) + "/campaigns/robustness.toml");
+  // robustness.toml has a world; [safety] and [obstacles] are resolved only when set, so set them.
+  const std::string campaigns = std::string(SHC_SOURCE_DIR) + "/campaigns";
+  const Result<CampaignSpec> spec = ParseCampaignSpec(
+      ReadFile("campaigns/robustness.toml") +
+          "\n[safety]\ngoal_tolerance_m = 1.0\ndeadline_s = 20.0\ncorridor_half_width_m = 5.0\n"
+          "max_attitude_rad = 0.5\nmin_rotor_speed_fraction = 0.7\nsaturation_window_s = 1.0\n"
+          "recovery_tolerance_m = 1.0\nhold_time_s = 1.0\n"
+          "[obstacles]\ncenter_offset_m = 0.5\nradius_scale = 2.0\n",
+      "robustness+safety.toml", campaigns);
   ASSERT_TRUE(spec.ok()) << FormatDiagnostics(spec.errors());
   ASSERT_TRUE(spec.value().has_world);
   const Json resolved = Json::parse(ResolvedSpecJson(spec.value()));

@@ -19,8 +19,8 @@ namespace {
 const std::string kShc = SHC_CLI;
 const std::string kModel = std::string(SHC_SOURCE_DIR) + "/campaigns/models/xcell60.toml";
 
-// `shc campaign run campaigns/demo.toml --limit 40` at main fe272db (before the components),
-// 2 threads: `shc campaign hash` of that database.
+// `shc campaign run campaigns/demo.toml --limit 40`, 2 threads: `shc campaign hash` of that
+// database (tests/cli/CMakeLists.txt says where it was measured and why it last moved).
 constexpr const char* kDemoLimit40HashAtFe272db = DEMO_LIMIT_40_HASH;
 
 TEST(ArmsCliTest, DemoSliceHashIsTheOneMeasuredBeforeTheComponents) {
