@@ -17,8 +17,10 @@
 ///   BOUND := halfwidth | width | lower | upper      (of the confidence sequence)
 ///   EVENT := survive | fail                         (fail = not survive)
 ///   OP    := <= | < | >= | >
-/// `survive` is the outcome the report calls safe (Survived()); the arm defaults to the spec's
-/// first arm and must be one of the spec's arms.
+/// `survive` is Survived(): the outcome reached_goal (the report's P(safe)), not yet the record's
+/// `survived` field of the [safety] monitor (docs/outcomes.md), which the report's P(survive)
+/// counts; the search's boundary uses the same predicate. The arm defaults to the spec's first
+/// arm and must be one of the spec's arms.
 ///
 /// Thread-safety: the parse functions are pure; OutcomeTally is a ResultSink (one writer thread).
 
