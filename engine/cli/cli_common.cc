@@ -4,8 +4,10 @@
 #include <cstdlib>
 #include <charconv>
 #include <filesystem>
+#include <fstream>
 
 #include <dlfcn.h>
+#include <unistd.h>
 
 #include "engine/io/atomic_file.h"
 
@@ -86,6 +88,31 @@ std::uint64_t ParseUnsignedOrThrow(const std::string& text, const std::string& k
 void WriteOutput(const std::string& path, const std::string& content) {
   const std::string error = io::WriteFileAtomically(path, content);
   if (!error.empty()) throw InputError(std::vector<Diagnostic>{{path, 0, 0, "", error}});
+}
+
+std::filesystem::path MakePlotDirectory(const std::string& prefix, const std::string& output) {
+  std::string pattern = (std::filesystem::temp_directory_path() / (prefix + "_XXXXXX")).string();
+  if (::mkdtemp(pattern.data()) == nullptr) {
+    throw InputError(std::vector<Diagnostic>{{output, 0, 0, "--plot", "cannot create a temporary directory for gnuplot"}});
+  }
+  return pattern;
+}
+
+void RenderPlot(const std::filesystem::path& dir, const std::string& script, const std::string& output) {
+  {
+    std::ofstream file(dir / "plot.gp");
+    file << script;
+  }
+  const std::string command = "gnuplot " + (dir / "plot.gp").string() + " > " + (dir / "gnuplot.log").string() + " 2>&1";
+  const int status = std::system(command.c_str());
+  std::string svg, error;
+  const bool rendered = status == 0 && io::ReadFile((dir / "plot.svg").string(), &svg, &error);
+  std::string log;
+  if (!rendered) io::ReadFile((dir / "gnuplot.log").string(), &log, &error);
+  std::error_code ec;
+  std::filesystem::remove_all(dir, ec);  // this process's own directory (MakePlotDirectory)
+  if (!rendered) throw InputError(std::vector<Diagnostic>{{output, 0, 0, "--plot", "gnuplot failed: " + log}});
+  WriteOutput(output, svg);
 }
 
 void CheckOutputsOrThrow(const std::vector<io::OutputTarget>& outputs, const std::vector<std::string>& inputs) {

@@ -6,6 +6,7 @@
 #include <memory>
 #include <cstdint>
 #include <stdexcept>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -62,6 +63,16 @@ model_io::ModelFile LoadModelOrThrow(const std::string& path);
 
 /// Writes a file atomically or throws InputError naming the path.
 void WriteOutput(const std::string& path, const std::string& content);
+
+/// A new directory of this process (mkdtemp in the system's temporary directory, named
+/// `prefix`_XXXXXX) for a plot's data files and gnuplot script; InputError naming `output`
+/// (the --plot target) if it cannot be made.
+std::filesystem::path MakePlotDirectory(const std::string& prefix, const std::string& output);
+
+/// Runs gnuplot on `script` (whose `set output` is dir/plot.svg) in `dir`, writes the SVG to
+/// `output` atomically and removes `dir`, the directory MakePlotDirectory made; InputError with
+/// gnuplot's log if gnuplot fails (and `dir` removed all the same).
+void RenderPlot(const std::filesystem::path& dir, const std::string& script, const std::string& output);
 
 /// Every file the command will write (io::CheckOutputTargets: not empty, a regular file if it
 /// exists, not the same file as an input or another output), or InputError with every violation.

@@ -1,14 +1,11 @@
 #include "engine/cli/flight_plot.h"
 
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <utility>
 #include <vector>
-
-#include <unistd.h>
 
 #include "engine/cli/cli_common.h"
 #include "engine/io/atomic_file.h"
@@ -27,13 +24,7 @@ std::string Quote(const std::string& s) { return "'" + s + "'"; }
 void WriteFlightPlot(const FlightResult& result, const Scene& scene, double threshold, const std::string& path) {
   if (result.trace.empty()) throw InputError("--plot", "the flight has no trace to plot");
   namespace fs = std::filesystem;
-  std::error_code ec;
-  // A new directory of this process (mkdtemp): the only one removed below.
-  std::string pattern = (fs::temp_directory_path() / "shc_plot_XXXXXX").string();
-  if (::mkdtemp(pattern.data()) == nullptr) {
-    throw InputError(std::vector<Diagnostic>{{path, 0, 0, "--plot", "cannot create a temporary directory for gnuplot"}});
-  }
-  const fs::path dir = pattern;
+  const fs::path dir = MakePlotDirectory("shc_plot", path);  // removed by RenderPlot
   {
     std::ofstream data(dir / "trace.dat");
     data.precision(9);
@@ -105,21 +96,7 @@ void WriteFlightPlot(const FlightResult& result, const Scene& scene, double thre
     g << "\n";
   }
   g << "unset multiplot\n";
-  {
-    std::ofstream script(dir / "plot.gp");
-    script << g.str();
-  }
-  const std::string command = "gnuplot " + (dir / "plot.gp").string() + " > " + (dir / "gnuplot.log").string() + " 2>&1";
-  const int status = std::system(command.c_str());
-  std::string svg, error;
-  if (status != 0 || !io::ReadFile((dir / "plot.svg").string(), &svg, &error)) {
-    std::string log;
-    io::ReadFile((dir / "gnuplot.log").string(), &log, &error);
-    fs::remove_all(dir, ec);
-    throw InputError(std::vector<Diagnostic>{{path, 0, 0, "--plot", "gnuplot failed: " + log}});
-  }
-  fs::remove_all(dir, ec);
-  WriteOutput(path, svg);
+  RenderPlot(dir, g.str(), path);
 }
 
 }  // namespace shc::cli

@@ -1,8 +1,5 @@
 #include "engine/cli/search_plot.h"
 
-#include <unistd.h>
-
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -23,11 +20,7 @@ std::string Quote(const std::string& s) { return "'" + s + "'"; }
 void WriteBoundaryPlot(const nlohmann::json& result, const std::string& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  std::string pattern = (fs::temp_directory_path() / "shc_search_plot_XXXXXX").string();
-  if (::mkdtemp(pattern.data()) == nullptr) {
-    throw InputError(std::vector<Diagnostic>{{path, 0, 0, "--plot", "cannot create a temporary directory for gnuplot"}});
-  }
-  const fs::path dir = pattern;  // this process's own directory: the only one removed below
+  const fs::path dir = MakePlotDirectory("shc_search_plot", path);  // removed by RenderPlot
   // One data file per (actuator, arm): onset, λ* (band centre), band low, band high.
   std::map<std::string, std::set<std::string>> arms_of;
   for (const nlohmann::json& b : result.at("boundaries")) {
@@ -58,21 +51,7 @@ void WriteBoundaryPlot(const nlohmann::json& result, const std::string& path) {
     g << "\n";
   }
   g << "unset multiplot\n";
-  {
-    std::ofstream script(dir / "plot.gp");
-    script << g.str();
-  }
-  const std::string command = "gnuplot " + (dir / "plot.gp").string() + " > " + (dir / "gnuplot.log").string() + " 2>&1";
-  const int status = std::system(command.c_str());
-  std::string svg, error;
-  if (status != 0 || !io::ReadFile((dir / "plot.svg").string(), &svg, &error)) {
-    std::string log;
-    io::ReadFile((dir / "gnuplot.log").string(), &log, &error);
-    fs::remove_all(dir, ec);
-    throw InputError(std::vector<Diagnostic>{{path, 0, 0, "--plot", "gnuplot failed: " + log}});
-  }
-  fs::remove_all(dir, ec);
-  WriteOutput(path, svg);
+  RenderPlot(dir, g.str(), path);
 }
 
 }  // namespace shc::cli

@@ -17,6 +17,7 @@
 #include "analysis/report/gates.h"
 #include "analysis/report/render.h"
 #include "analysis/report/report.h"
+#include "tests/support/direct_sql.h"
 #include "tests/support/results_db.h"
 
 namespace shc::report {
@@ -39,41 +40,15 @@ constexpr double kInterpolationTolerance = 1e-15;
 // up to 5e-7): a step of 1e-5 stays on the intended side.
 constexpr double kGateStep = 1e-5;
 
-std::string TempPath(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("shc_report_test_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  const auto path = dir / name;
-  std::filesystem::remove(path);
-  return path.string();
-}
+std::string TempPath(const std::string& name) { return test::TempPath("shc_report_test", name); }
 
 // Direct SQL on the `flight` table (not the views the report reads).
-class Sql {
+class Sql : public test::DirectSql {
  public:
-  explicit Sql(const std::string& path) { EXPECT_EQ(sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK); }
-  ~Sql() { sqlite3_close(db_); }
-  double Number(const std::string& sql) {
-    sqlite3_stmt* s = nullptr;
-    EXPECT_EQ(sqlite3_prepare_v2(db_, sql.c_str(), -1, &s, nullptr), SQLITE_OK) << sql;
-    EXPECT_EQ(sqlite3_step(s), SQLITE_ROW) << sql;
-    const double v = sqlite3_column_type(s, 0) == SQLITE_NULL ? NAN : sqlite3_column_double(s, 0);
-    sqlite3_finalize(s);
-    return v;
-  }
+  using DirectSql::DirectSql;
   std::uint64_t Count(const std::string& where) {
     return static_cast<std::uint64_t>(Number("SELECT COUNT(*) FROM flight WHERE " + where));
   }
-  std::vector<double> Column(const std::string& sql) {
-    std::vector<double> out;
-    sqlite3_stmt* s = nullptr;
-    EXPECT_EQ(sqlite3_prepare_v2(db_, sql.c_str(), -1, &s, nullptr), SQLITE_OK) << sql;
-    while (sqlite3_step(s) == SQLITE_ROW) out.push_back(sqlite3_column_double(s, 0));
-    sqlite3_finalize(s);
-    return out;
-  }
-
- private:
-  sqlite3* db_ = nullptr;
 };
 
 const json& Arm(const json& report, const std::string& name) {

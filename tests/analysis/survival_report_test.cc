@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "analysis/report/report.h"
+#include "tests/support/direct_sql.h"
 #include "tests/support/results_db.h"
 
 namespace shc::report {
@@ -21,38 +22,13 @@ namespace {
 
 using nlohmann::json;
 
-std::string TempPath(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("shc_survival_test_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  const auto path = dir / name;
-  std::filesystem::remove(path);
-  return path.string();
-}
+std::string TempPath(const std::string& name) { return test::TempPath("shc_survival_test", name); }
 
 // Direct SQL on the `flight` table (not the views the report reads).
-class Sql {
+class Sql : public test::DirectSql {
  public:
-  explicit Sql(const std::string& path) { EXPECT_EQ(sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK); }
-  ~Sql() { sqlite3_close(db_); }
-  std::vector<std::vector<std::string>> Rows(const std::string& sql) {
-    sqlite3_stmt* s = nullptr;
-    EXPECT_EQ(sqlite3_prepare_v2(db_, sql.c_str(), -1, &s, nullptr), SQLITE_OK) << sql;
-    std::vector<std::vector<std::string>> out;
-    while (sqlite3_step(s) == SQLITE_ROW) {
-      std::vector<std::string> row;
-      for (int c = 0; c < sqlite3_column_count(s); ++c) {
-        const unsigned char* t = sqlite3_column_text(s, c);
-        row.push_back(t ? reinterpret_cast<const char*>(t) : "NULL");
-      }
-      out.push_back(row);
-    }
-    sqlite3_finalize(s);
-    return out;
-  }
+  using DirectSql::DirectSql;
   std::int64_t Count(const std::string& sql) { return std::stoll(Rows(sql).at(0).at(0)); }
-
- private:
-  sqlite3* db_ = nullptr;
 };
 
 // Arms in an order that is not the names' order (the view pairs arms by name; the report by the
