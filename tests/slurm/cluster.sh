@@ -163,10 +163,10 @@ cluster_wait_for() {
 
 # Stop what cluster_start started: cancel every job of this cluster and wait (bounded) until none is
 # left, so that no slurmstepd or shc outlives the test; then TERM each daemon by pid, newest first,
-# and KILL any that has not exited 15 s later. Safe to call twice or after a failed start.
+# and wait for each exit (a watchdog KILLs a daemon 15 s after its TERM). Safe to call twice or after a failed start.
 cluster_stop() {
   [ ${#CLUSTER_PIDS[@]} -gt 0 ] || return 0
-  local i pid deadline
+  local i pid deadline dog status
   if kill -0 "${CLUSTER_PIDS[1]:-0}" 2>/dev/null; then
     timeout 20 scancel --full --quiet --user="$(id -un)" 2>/dev/null || true
     deadline=$((SECONDS + 60))
@@ -175,13 +175,20 @@ cluster_stop() {
   for ((i = ${#CLUSTER_PIDS[@]} - 1; i >= 0; i--)); do
     pid=${CLUSTER_PIDS[i]}
     kill -TERM "$pid" 2>/dev/null || continue
-    deadline=$((SECONDS + 15))
-    while kill -0 "$pid" 2>/dev/null && [ $SECONDS -lt "$deadline" ]; do sleep 0.1; done
-    if kill -0 "$pid" 2>/dev/null; then
-      cluster_log "pid $pid did not exit on TERM; KILL"
-      kill -KILL "$pid" 2>/dev/null || true
-    fi
-    wait "$pid" 2>/dev/null || true
+    # `wait` returns on the daemon's exit (it is a child of this shell); a watchdog bounds it by
+    # KILLing the daemon 15 s after TERM. The watchdog writes nowhere, so its orphaned sleep holds
+    # no pipe of ctest's open.
+    (exec >/dev/null 2>&1; sleep 15; kill -KILL "$pid") &
+    dog=$!
+    status=0
+    wait "$pid" 2>/dev/null || status=$?
+    while [ "$status" -gt 128 ] && [ "$status" -ne 137 ] && kill -0 "$pid" 2>/dev/null; do  # a signal to us
+      status=0
+      wait "$pid" 2>/dev/null || status=$?
+    done
+    kill "$dog" 2>/dev/null || true
+    wait "$dog" 2>/dev/null || true
+    [ "$status" -ne 137 ] || cluster_log "pid $pid did not exit on TERM; KILLed 15 s later"
   done
   CLUSTER_PIDS=()
   cluster_log "stopped"
