@@ -103,6 +103,24 @@ TEST(SpecFieldsTest, TheResolvedSpecHasEveryKeyOfTheFieldList) {
   EXPECT_EQ(Difference(json_keys, list_keys), "") << "resolved values no key of the list names";
 }
 
+// The exception above: a spec that defines arms resolves [arms] with exactly its definitions, so
+// they are in the spec hash; a spec of shipped arms has no [arms] (its hash is the one it had).
+TEST(SpecFieldsTest, TheArmsTableIsResolvedExactlyWhenTheSpecDefinesArms) {
+  const Result<CampaignSpec> user = LoadCampaignSpec(std::string(SHC_SOURCE_DIR) + "/campaigns/fdd-compare.toml");
+  ASSERT_TRUE(user.ok()) << FormatDiagnostics(user.errors());
+  const Json resolved = Json::parse(ResolvedSpecJson(user.value()));
+  ASSERT_TRUE(resolved.contains("arms"));
+  std::set<std::string> defined;
+  for (const auto& [name, definition] : resolved.at("arms").items()) {
+    defined.insert(name);
+    for (const char* key : {"diagnosis", "reconfiguration", "planning"}) EXPECT_TRUE(definition.contains(key)) << name;
+  }
+  EXPECT_TRUE(defined.count("joint") == 1 && defined.count("oracle_late") == 1) << resolved.at("arms").dump();
+  const Result<CampaignSpec> shipped = LoadCampaignSpec(std::string(SHC_SOURCE_DIR) + "/campaigns/demo.toml");
+  ASSERT_TRUE(shipped.ok()) << FormatDiagnostics(shipped.errors());
+  EXPECT_FALSE(Json::parse(ResolvedSpecJson(shipped.value())).contains("arms"));
+}
+
 TEST(SpecFieldsTest, TheFormatReferenceIsTheGeneratedTable) {
   const std::string doc = ReadFile("docs/campaign-format.md");
   const std::string begin = "<!-- keys: generated from engine/campaign/spec_fields.h -->\n";
